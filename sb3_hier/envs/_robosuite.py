@@ -1,0 +1,38 @@
+"""Import robosuite once, quietly, and configure its logger.
+
+robosuite 1.5.2 logs five WARNINGs on every import (no private macro file, robosuite_models and mink not installed)
+and an INFO line on every ``make`` (controller config path). None of them concern this project, and with
+``SubprocVecEnv`` they are repeated per worker. robosuite's logger (``robosuite_logs``) sets its own level while it
+is being created during the import, so a level set beforehand would be overwritten; a logger *filter* is not touched
+by robosuite, so one drops the import-time records below ERROR and is removed afterwards, and the level is then
+raised to WARNING so real runtime warnings still show. Nothing in site-packages is edited.
+"""
+
+from __future__ import annotations
+
+import logging
+from types import ModuleType
+
+ROBOSUITE_LOGGER = "robosuite_logs"
+
+
+class _BelowError(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.levelno >= logging.ERROR
+
+
+def robosuite_import() -> ModuleType:
+    """Import and return :mod:`robosuite` with its import-time warnings silenced (idempotent).
+
+    :return: the robosuite module.
+    """
+    logger = logging.getLogger(ROBOSUITE_LOGGER)
+    quiet = _BelowError()
+    logger.addFilter(quiet)
+    try:
+        import robosuite
+    finally:
+        logger.removeFilter(quiet)
+    # robosuite's default console level is INFO ("Loading controller configuration from ..." on every make).
+    logger.setLevel(logging.WARNING)
+    return robosuite

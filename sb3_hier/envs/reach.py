@@ -1,0 +1,262 @@
+"""Reach and PickPlace: the two seed-paper tasks robosuite 1.5.2 lacks, written as robosuite environments.
+
+Defining a subclass of a robosuite environment registers it (robosuite's ``EnvMeta`` metaclass), so after importing
+this module ``robosuite.make("Reach", robots="Panda", ...)`` and ``robosuite.make("PickPlaceTarget", ...)`` work like
+any built-in task. Both follow robosuite's own ``lift.py``: ``_load_model`` builds the arena, ``_setup_references``
+caches ids (re-run after every hard reset, which rebuilds the ``MjSim``), ``_setup_observables`` adds the task's
+sensors, ``_reset_internal`` samples the episode, ``reward`` and ``_check_success`` define the task.
+
+* **Reach** – move the end effector (the grip site between the fingertips) to a random 3-D target above the table.
+* **PickPlaceTarget** – the seed's Pick-and-Place, "grasp a block from a table and lift it to a target position":
+  robosuite's Lift scene plus a random target point *above* the table that the cube must be brought to.
+  (robosuite's own ``PickPlace`` is a different, bin-sorting task, hence the name.)
+
+The targets are drawn from the environment's ``self.rng``, the generator robosuite seeds from ``seed=`` and shares
+with its placement samplers, so one seed fixes the whole episode.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from typing import Any
+
+import numpy as np
+
+from sb3_hier.envs._robosuite import robosuite_import
+
+robosuite_import()
+
+from robosuite.environments.manipulation.lift import Lift  # noqa: E402
+from robosuite.environments.manipulation.manipulation_env import ManipulationEnv  # noqa: E402
+from robosuite.models.arenas import TableArena  # noqa: E402
+from robosuite.models.tasks import ManipulationTask  # noqa: E402
+from robosuite.utils.mjcf_utils import new_site  # noqa: E402
+from robosuite.utils.observables import Observable, sensor  # noqa: E402
+
+__all__ = ["Reach", "PickPlaceTarget"]
+
+#: Target box of Reach, relative to the table-top centre (x towards the far edge, y left, z up), in metres. The Panda
+#: base sits at x ≈ -0.56, so the far corner (0.15, ±0.2, 0.35) is ≈ 0.8 m from the shoulder, inside its 0.855 m reach.
+REACH_TARGET_LOW = (-0.20, -0.20, 0.05)
+REACH_TARGET_HIGH = (0.15, 0.20, 0.35)
+#: Target box of PickPlaceTarget, relative to the table-top centre. z ≥ 0.10 keeps every target ≥ 0.08 m above the
+#: centre of a cube resting on the table, i.e. outside the 0.05 m success ball: pushing the cube cannot succeed.
+PICKPLACE_TARGET_LOW = (-0.12, -0.12, 0.10)
+PICKPLACE_TARGET_HIGH = (0.12, 0.12, 0.25)
+
+
+def _add_target_site(arena: TableArena, name: str, rgba: tuple[float, float, float, float]) -> None:
+    # A site is visual only (no collision, no mass), so the target changes nothing in the physics.
+    arena.worldbody.append(new_site(name=name, pos=(0.0, 0.0, 1.0), size=(0.015,), rgba=rgba))
+
+
+class Reach(ManipulationEnv):
+    """Single-arm reaching on robosuite's table: bring the grip site within ``success_threshold`` of a random target.
+
+    Reward (before ``reward_scale``): 1 on success, else ``1 − tanh(10 d)`` with shaping or 0 without, where ``d`` is
+    the grip-site-to-target distance; the maximum is therefore 1 per step and ``reward_scale`` is the max per step.
+
+    :param robots: robot spec as in every robosuite env (a single arm, e.g. ``"Panda"``).
+    :param target_low: lower corner of the target box relative to the table-top centre, metres.
+    :param target_high: upper corner of the target box relative to the table-top centre, metres.
+    :param success_threshold: success radius around the target, metres.
+    :param reward_scale: scale of the reward (the maximum per-step reward); ``None`` leaves it unnormalised.
+    :param reward_shaping: dense ``1 − tanh(10 d)`` reward if True, sparse success reward if False.
+    :param kwargs: every other robosuite ``ManipulationEnv`` argument (controller, renderer, horizon, seed, …).
+    """
+
+    def __init__(
+        self,
+        robots: Any,
+        table_full_size: tuple[float, float, float] = (0.8, 0.8, 0.05),
+        table_friction: tuple[float, float, float] = (1.0, 5e-3, 1e-4),
+        target_low: tuple[float, float, float] = REACH_TARGET_LOW,
+        target_high: tuple[float, float, float] = REACH_TARGET_HIGH,
+        success_threshold: float = 0.05,
+        reward_scale: float | None = 1.0,
+        reward_shaping: bool = False,
+        use_object_obs: bool = True,
+        **kwargs: Any,
+    ) -> None:
+        self.table_full_size = table_full_size
+        self.table_friction = table_friction
+        self.table_offset = np.array((0.0, 0.0, 0.8))
+        self.target_low = np.asarray(target_low, dtype=np.float64)
+        self.target_high = np.asarray(target_high, dtype=np.float64)
+        if self.target_low.shape != (3,) or self.target_high.shape != (3,) or np.any(self.target_low > self.target_high):
+            raise ValueError(f"target_low={target_low}, target_high={target_high}: need two 3-vectors with low <= high")
+        if success_threshold <= 0:
+            raise ValueError(f"success_threshold={success_threshold}: must be > 0 (metres)")
+        self.success_threshold = float(success_threshold)
+        self.reward_scale = reward_scale
+        self.reward_shaping = reward_shaping
+        self.use_object_obs = use_object_obs
+        # Placeholder until the first _reset_internal draws a target (the base constructor calls it).
+        self.target_pos = self.table_offset + 0.5 * (self.target_low + self.target_high)
+        super().__init__(robots=robots, **kwargs)
+
+    # -- model ---------------------------------------------------------------------------------------------------
+    def _load_model(self) -> None:
+        super()._load_model()
+        xpos = self.robots[0].robot_model.base_xpos_offset["table"](self.table_full_size[0])
+        self.robots[0].robot_model.set_base_xpos(xpos)
+        arena = TableArena(
+            table_full_size=self.table_full_size, table_friction=self.table_friction, table_offset=self.table_offset
+        )
+        arena.set_origin([0, 0, 0])
+        _add_target_site(arena, "reach_target", (0.1, 0.9, 0.1, 0.5))
+        self.model = ManipulationTask(mujoco_arena=arena, mujoco_robots=[robot.robot_model for robot in self.robots])
+
+    def _setup_references(self) -> None:
+        super()._setup_references()
+        self.target_site_id = self.sim.model.site_name2id("reach_target")
+
+    def _setup_observables(self) -> OrderedDict:
+        observables = super()._setup_observables()
+        if self.use_object_obs:
+            modality = "object"
+            eef_key = f"{self._get_arm_prefixes(self.robots[0])[0]}eef_pos"
+
+            @sensor(modality=modality)
+            def target_pos(obs_cache: dict) -> np.ndarray:
+                return np.array(self.target_pos)
+
+            @sensor(modality=modality)
+            def gripper_to_target_pos(obs_cache: dict) -> np.ndarray:
+                # Same sign convention as robosuite's gripper_to_cube_pos: target minus end effector.
+                if "target_pos" in obs_cache and eef_key in obs_cache:
+                    return obs_cache["target_pos"] - obs_cache[eef_key]
+                return np.zeros(3)
+
+            for s in (target_pos, gripper_to_target_pos):
+                observables[s.__name__] = Observable(name=s.__name__, sensor=s, sampling_rate=self.control_freq)
+        return observables
+
+    def _reset_internal(self) -> None:
+        super()._reset_internal()
+        if not self.deterministic_reset:
+            self.target_pos = self.table_offset + self.rng.uniform(self.target_low, self.target_high)
+        self.sim.model.site_pos[self.target_site_id] = self.target_pos
+
+    # -- task ----------------------------------------------------------------------------------------------------
+    def _eef_pos(self) -> np.ndarray:
+        return np.array(self.sim.data.site_xpos[self.robots[0].eef_site_id["right"]])
+
+    def target_distance(self) -> float:
+        """Distance from the grip site to the target, metres."""
+        return float(np.linalg.norm(self._eef_pos() - self.target_pos))
+
+    def reward(self, action: np.ndarray | None = None) -> float:
+        """1 on success, else ``1 − tanh(10 d)`` when shaped (0 when sparse), times ``reward_scale``.
+
+        :param action: unused.
+        """
+        d = self.target_distance()
+        if d < self.success_threshold:
+            reward = 1.0
+        elif self.reward_shaping:
+            reward = 1.0 - float(np.tanh(10.0 * d))
+        else:
+            reward = 0.0
+        if self.reward_scale is not None:
+            reward *= self.reward_scale
+        return reward
+
+    def _check_success(self) -> bool:
+        return self.target_distance() < self.success_threshold
+
+
+class PickPlaceTarget(Lift):
+    """robosuite's Lift scene with a random target point above the table: grasp the cube and bring it there.
+
+    Success: cube centre within ``success_threshold`` of the target. Shaped reward (before normalisation), like
+    robosuite's staged rewards: reaching ``1 − tanh(10 d_gripper,cube)`` ∈ [0, 1], grasping 0.25, and, while grasped,
+    transporting ``1 − tanh(10 d_cube,target)`` ∈ [0, 1]; success gives 3, more than any unsuccessful state (≤ 2.25).
+    The reward is divided by 3 and multiplied by ``reward_scale``, so ``reward_scale`` is the max per step.
+
+    :param target_low: lower corner of the target box relative to the table-top centre, metres.
+    :param target_high: upper corner of the target box relative to the table-top centre, metres.
+    :param success_threshold: success radius around the target, metres.
+    :param kwargs: every other argument of robosuite's ``Lift`` (robots, controller, reward_shaping, seed, …).
+    """
+
+    def __init__(
+        self,
+        robots: Any,
+        target_low: tuple[float, float, float] = PICKPLACE_TARGET_LOW,
+        target_high: tuple[float, float, float] = PICKPLACE_TARGET_HIGH,
+        success_threshold: float = 0.05,
+        **kwargs: Any,
+    ) -> None:
+        self.target_low = np.asarray(target_low, dtype=np.float64)
+        self.target_high = np.asarray(target_high, dtype=np.float64)
+        if self.target_low.shape != (3,) or self.target_high.shape != (3,) or np.any(self.target_low > self.target_high):
+            raise ValueError(f"target_low={target_low}, target_high={target_high}: need two 3-vectors with low <= high")
+        if success_threshold <= 0:
+            raise ValueError(f"success_threshold={success_threshold}: must be > 0 (metres)")
+        self.success_threshold = float(success_threshold)
+        self.target_pos = np.array((0.0, 0.0, 0.8)) + 0.5 * (self.target_low + self.target_high)
+        super().__init__(robots=robots, **kwargs)
+
+    def _load_model(self) -> None:
+        super()._load_model()
+        # The arena was already merged into the task's worldbody, so the site goes there directly.
+        self.model.worldbody.append(
+            new_site(name="pickplace_target", pos=(0.0, 0.0, 1.0), size=(0.015,), rgba=(0.1, 0.3, 0.9, 0.5))
+        )
+
+    def _setup_references(self) -> None:
+        super()._setup_references()
+        self.target_site_id = self.sim.model.site_name2id("pickplace_target")
+
+    def _setup_observables(self) -> OrderedDict:
+        observables = super()._setup_observables()
+        if self.use_object_obs:
+            modality = "object"
+
+            @sensor(modality=modality)
+            def target_pos(obs_cache: dict) -> np.ndarray:
+                return np.array(self.target_pos)
+
+            @sensor(modality=modality)
+            def cube_to_target_pos(obs_cache: dict) -> np.ndarray:
+                if "target_pos" in obs_cache and "cube_pos" in obs_cache:
+                    return obs_cache["target_pos"] - obs_cache["cube_pos"]
+                return np.zeros(3)
+
+            for s in (target_pos, cube_to_target_pos):
+                observables[s.__name__] = Observable(name=s.__name__, sensor=s, sampling_rate=self.control_freq)
+        return observables
+
+    def _reset_internal(self) -> None:
+        super()._reset_internal()
+        if not self.deterministic_reset:
+            self.target_pos = self.table_offset + self.rng.uniform(self.target_low, self.target_high)
+        self.sim.model.site_pos[self.target_site_id] = self.target_pos
+
+    def cube_target_distance(self) -> float:
+        """Distance from the cube centre to the target, metres."""
+        return float(np.linalg.norm(np.array(self.sim.data.body_xpos[self.cube_body_id]) - self.target_pos))
+
+    def reward(self, action: np.ndarray | None = None) -> float:
+        """Staged reward described in the class docstring, normalised so that ``reward_scale`` is the maximum.
+
+        :param action: unused.
+        """
+        reward = 0.0
+        if self._check_success():
+            reward = 3.0
+        elif self.reward_shaping:
+            d_reach = self._gripper_to_target(
+                gripper=self.robots[0].gripper, target=self.cube.root_body, target_type="body", return_distance=True
+            )
+            reward += 1.0 - float(np.tanh(10.0 * d_reach))
+            if self._check_grasp(gripper=self.robots[0].gripper, object_geoms=self.cube):
+                # Transport only counts while grasped, so sliding the cube on the table earns nothing extra.
+                reward += 0.25 + 1.0 - float(np.tanh(10.0 * self.cube_target_distance()))
+        if self.reward_scale is not None:
+            reward *= self.reward_scale / 3.0
+        return reward
+
+    def _check_success(self) -> bool:
+        return self.cube_target_distance() < self.success_threshold
