@@ -11,6 +11,7 @@ raised to WARNING so real runtime warnings still show. Nothing in site-packages 
 from __future__ import annotations
 
 import logging
+import os
 from types import ModuleType
 
 ROBOSUITE_LOGGER = "robosuite_logs"
@@ -31,6 +32,16 @@ def robosuite_import() -> ModuleType:
     logger.addFilter(quiet)
     try:
         import robosuite
+    except (ImportError, AttributeError) as e:
+        # mujoco loads the GL backend named by MUJOCO_GL at import time; a backend whose library is missing
+        # (e.g. osmesa without libOSMesa) fails deep inside PyOpenGL with an unhelpful message.
+        gl = os.environ.get("MUJOCO_GL")
+        if gl:
+            raise ImportError(
+                f"importing robosuite/mujoco failed with MUJOCO_GL={gl!r} ({type(e).__name__}: {e}); that OpenGL "
+                "backend is probably not installed: unset MUJOCO_GL, or use 'egl' (libEGL) or 'osmesa' (libOSMesa)"
+            ) from e
+        raise
     finally:
         logger.removeFilter(quiet)
     # robosuite's default console level is INFO ("Loading controller configuration from ..." on every make).
