@@ -1,0 +1,601 @@
+"""What both hierarchical algorithms share: per-env manager clocks, rollouts, the training schedule, save/load.
+
+The data path (seed paper §3, HIRO §3)::
+
+    env obs s ──► manager (every c steps, per env) ──► sub-goal g ──► worker(s ⊕ g) ──► env action a
+    worker transition (s ⊕ g, a, r_int, s' ⊕ h(s, g, s'))        → worker buffer (SB3 ReplayBuffer)
+    manager segment (s_t, g_t, ΣR, s_{t+k}, done, s_t.., a_t..)  → manager buffer (ManagerSegmentBuffer)
+    train: worker ← its update (SAC or DDPG);  manager ← relabel(g_t) → SAC update
+
+SB3's own ``collect_rollouts``/``learn`` loop drives everything: only ``_sample_action`` (pick goals, then worker
+actions) and ``_store_transition`` (goal transition, intrinsic reward, segments) are hierarchical. Subclasses supply
+the worker's gradient step (:meth:`HierarchicalOffPolicyAlgorithm._worker_gradient_step`).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import pathlib
+from collections import deque
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
+
+from sb3_hier.common.buffers import ManagerSegmentBuffer
+from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition, intrinsic_reward, resolve_goal_config
+from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
+from sb3_hier.common.relabel import relabel_goals
+from sb3_hier.common.updates import TransitionBatch, mean_logs, sac_update
+
+SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
+
+
+def _check_positive_int(name: str, value: Any, minimum: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}={value!r}: must be an integer >= {minimum}")
+    if value < minimum:
+        raise ValueError(f"{name}={value}: must be an integer >= {minimum}")
+    return int(value)
+
+
+def _check_finite(name: str, value: Any, minimum: float | None = None, strict: bool = False) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{name}={value!r}: must be a number") from e
+    if not math.isfinite(number):
+        raise ValueError(f"{name}={value!r}: must be finite")
+    if minimum is not None and (number <= minimum if strict else number < minimum):
+        raise ValueError(f"{name}={value!r}: must be {'>' if strict else '>='} {minimum}")
+    return number
+
+
+class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
+    """Two-level off-policy agent: a SAC manager setting relative sub-goals every ``manager_period`` steps for a worker.
+
+    Arguments without the ``manager_`` prefix are the worker's and mean what they mean in SB3's ``SAC``
+    (``learning_rate``, ``buffer_size``, ``batch_size``, ``tau``, ``gamma``, ``train_freq``, ``gradient_steps``, …).
+    Defaults are the seed paper's Table 1.
+
+    :param policy: ``"MlpPolicy"`` or a :class:`~sb3_hier.common.policies.HierarchicalPolicy` subclass.
+    :param env: the environment (flat ``Box`` observations and actions) or its registered id.
+    :param goal_dims: observation indices a sub-goal is a relative change of; ``"auto"`` reads the env's
+        ``goal_spec`` (all sb3_hier envs have one).
+    :param goal_range: half-widths of the goal box (a float for all dims, or one per dim); ``"auto"`` reads the spec.
+    :param manager_period: the paper's c: env steps between two manager decisions (it also acts at episode start).
+    :param learning_rate: the worker's learning rate (Table 1: 3e-4).
+    :param buffer_size: the worker's replay buffer size (1e6).
+    :param learning_starts: env steps of uniform random goals and actions before training starts.
+    :param batch_size: the worker's minibatch size (256).
+    :param tau: the worker's Polyak coefficient (0.005).
+    :param gamma: the worker's discount (0.99).
+    :param train_freq: how often the worker trains, as in SB3 (``1`` or ``(1, "step")``).
+    :param gradient_steps: worker gradient steps per training round (-1: as many as env steps collected).
+    :param action_noise: extra exploration noise on the worker's scaled actions.
+    :param manager_learning_rate: the manager's learning rate (1e-4).
+    :param manager_buffer_size: manager transitions kept (2e5).
+    :param manager_batch_size: the manager's minibatch size (128).
+    :param manager_gamma: discount per manager transition (0.99).
+    :param manager_tau: the manager's Polyak coefficient (0.005).
+    :param manager_gradient_steps: manager gradient steps per training round; -1 (default) = one per manager
+        transition collected since the last round, i.e. one every c env steps per env, as HIRO trains it.
+    :param manager_ent_coef: the manager's entropy coefficient; ``"auto"`` (default) learns it, because the right
+        temperature depends on the task's reward scale, which the manager sees summed over c steps.
+    :param manager_reward_scale: R = scale × Σ env rewards over the segment. Default 0.1 (HIRO): the sum over c = 10
+        steps is then on the scale of one env reward, so the manager's Q-values and losses stay comparable to a flat
+        agent's whatever c is.
+    :param intrinsic_reward_scale: the worker's reward is ``scale × −‖s + g − s'‖``.
+    :param worker_env_reward_weight: fraction of the env reward added to the worker's reward (default 0: pure HIRO).
+    :param relabel: apply the off-policy correction to sampled manager transitions.
+    :param relabel_samples: Gaussian candidates around the achieved change (8 in HIRO: 10 candidates in all).
+    :param relabel_threshold: relabel only when the stored goal's mean per-step log-likelihood of the recorded
+        actions is below this (the seed's variant); ``None`` always takes the argmax, as HIRO.
+    :param subgoal_tolerance: distance under which a sub-goal counts as reached in ``rollout/subgoal_reached``
+        (default: 10% of ‖goal_range‖).
+    :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
+    :param replay_buffer_kwargs: its extra kwargs.
+    :param optimize_memory_usage: SB3's memory-efficient worker buffer.
+    :param policy_kwargs: policy kwargs: ``net_arch`` and ``activation_fn`` of both levels, ``manager_kwargs`` and
+        ``worker_kwargs`` for per-level overrides.
+    :param stats_window_size: episodes averaged in the rollout logs.
+    :param tensorboard_log: TensorBoard log folder.
+    :param verbose: 0 silent, 1 info, 2 debug.
+    :param seed: seed of all random generators (torch, numpy, the envs, action and goal sampling).
+    :param device: torch device.
+    :param _init_setup_model: build the networks now (``False`` only inside ``load``).
+    """
+
+    policy: HierarchicalPolicy
+    replay_buffer: ReplayBuffer
+    manager_buffer: ManagerSegmentBuffer
+    policy_aliases: ClassVar[dict[str, type[HierarchicalPolicy]]] = {}
+
+    def __init__(
+        self,
+        policy: str | type[HierarchicalPolicy],
+        env: GymEnv | str | None,
+        goal_dims: str | list[int] | np.ndarray = "auto",
+        goal_range: str | float | list[float] | np.ndarray = "auto",
+        manager_period: int = 10,
+        learning_rate: float | Schedule = 3e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 256,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        manager_learning_rate: float | Schedule = 1e-4,
+        manager_buffer_size: int = 200_000,
+        manager_batch_size: int = 128,
+        manager_gamma: float = 0.99,
+        manager_tau: float = 0.005,
+        manager_gradient_steps: int = -1,
+        manager_ent_coef: float | str = "auto",
+        manager_reward_scale: float = 0.1,
+        intrinsic_reward_scale: float = 1.0,
+        worker_env_reward_weight: float = 0.0,
+        relabel: bool = True,
+        relabel_samples: int = 8,
+        relabel_threshold: float | None = None,
+        subgoal_tolerance: float | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        optimize_memory_usage: bool = False,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ) -> None:
+        super().__init__(
+            policy,
+            env,  # type: ignore[arg-type]
+            learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            optimize_memory_usage=optimize_memory_usage,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            support_multi_env=True,
+            sde_support=False,
+        )
+        self.goal_dims = goal_dims
+        self.goal_range = goal_range
+        self.manager_period = manager_period
+        self.manager_learning_rate = manager_learning_rate
+        self.manager_buffer_size = manager_buffer_size
+        self.manager_batch_size = manager_batch_size
+        self.manager_gamma = manager_gamma
+        self.manager_tau = manager_tau
+        self.manager_gradient_steps = manager_gradient_steps
+        self.manager_ent_coef = manager_ent_coef
+        self.manager_reward_scale = manager_reward_scale
+        self.intrinsic_reward_scale = intrinsic_reward_scale
+        self.worker_env_reward_weight = worker_env_reward_weight
+        self.relabel = relabel
+        self.relabel_samples = relabel_samples
+        self.relabel_threshold = relabel_threshold
+        self.subgoal_tolerance = subgoal_tolerance
+        if _init_setup_model:
+            self._validate_configuration()
+            self._setup_model()
+
+    # ------------------------------------------------------------------ configuration
+    def _validate_configuration(self) -> None:
+        """Check every hierarchical argument once, at construction, with errors that name the argument."""
+        if not isinstance(self.action_space, spaces.Box):
+            raise TypeError(
+                f"{type(self).__name__} needs a continuous gymnasium.spaces.Box action space (the worker is "
+                f"tanh-Gaussian/deterministic), got {self.action_space}"
+            )
+        self.goal_dims, self.goal_range = resolve_goal_config(self.observation_space, self.goal_dims, self.goal_range, self.env)
+        self.manager_period = _check_positive_int("manager_period (the paper's c)", self.manager_period)
+        self.manager_buffer_size = _check_positive_int("manager_buffer_size", self.manager_buffer_size)
+        self.manager_batch_size = _check_positive_int("manager_batch_size", self.manager_batch_size)
+        self.batch_size = _check_positive_int("batch_size", self.batch_size)
+        self.relabel_samples = _check_positive_int("relabel_samples", self.relabel_samples, minimum=0)
+        if isinstance(self.manager_gradient_steps, bool) or not isinstance(self.manager_gradient_steps, (int, np.integer)):
+            raise TypeError(f"manager_gradient_steps={self.manager_gradient_steps!r}: must be an integer (-1 = one per transition)")
+        if self.manager_gradient_steps < -1:
+            raise ValueError(f"manager_gradient_steps={self.manager_gradient_steps}: must be >= 0, or -1 for one per transition")
+        for name in ("gamma", "manager_gamma", "tau", "manager_tau"):
+            value = _check_finite(name, getattr(self, name), minimum=0.0)
+            if value > 1.0:
+                raise ValueError(f"{name}={value}: must lie in [0, 1]")
+        self.manager_reward_scale = _check_finite("manager_reward_scale", self.manager_reward_scale)
+        self.intrinsic_reward_scale = _check_finite("intrinsic_reward_scale", self.intrinsic_reward_scale, minimum=0.0)
+        self.worker_env_reward_weight = _check_finite("worker_env_reward_weight", self.worker_env_reward_weight)
+        if self.relabel_threshold is not None:
+            self.relabel_threshold = _check_finite("relabel_threshold", self.relabel_threshold)
+        if self.subgoal_tolerance is not None:
+            self.subgoal_tolerance = _check_finite("subgoal_tolerance", self.subgoal_tolerance, minimum=0.0, strict=True)
+        for name in ("goal_dims", "goal_range", "manager_period", "manager_ent_coef", "ent_coef"):
+            if name in self.policy_kwargs:
+                raise ValueError(f"policy_kwargs[{name!r}] is set by the algorithm; pass {name}=... to {type(self).__name__}")
+
+    def _policy_constructor_kwargs(self) -> dict[str, Any]:
+        """What the algorithm (not the user's ``policy_kwargs``) tells the policy; subclasses add their worker's."""
+        return {
+            "goal_dims": self.goal_dims,
+            "goal_range": self.goal_range,
+            "manager_period": self.manager_period,
+            "manager_lr_schedule": self.manager_lr_schedule,
+            "manager_ent_coef": self.manager_ent_coef,
+        }
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        self.manager_lr_schedule = FloatSchedule(self.manager_learning_rate)
+        self.set_random_seed(self.seed)
+        assert isinstance(self.observation_space, spaces.Box) and isinstance(self.action_space, spaces.Box)
+        goal_dim = len(self.goal_dims)
+
+        if self.replay_buffer_class is None:
+            self.replay_buffer_class = ReplayBuffer
+        if self.replay_buffer is None:
+            self.replay_buffer = self.replay_buffer_class(
+                self.buffer_size,
+                worker_observation_space(self.observation_space, goal_dim),
+                self.action_space,
+                device=self.device,
+                n_envs=self.n_envs,
+                optimize_memory_usage=self.optimize_memory_usage,
+                **self.replay_buffer_kwargs,
+            )
+        self.manager_buffer = ManagerSegmentBuffer(
+            self.manager_buffer_size,
+            obs_dim=int(self.observation_space.shape[0]),
+            goal_dim=goal_dim,
+            action_dim=int(np.prod(self.action_space.shape)),
+            segment_length=self.manager_period,
+            n_envs=self.n_envs,
+            device=self.device,
+        )
+        self.policy = self.policy_class(  # type: ignore[assignment]
+            self.observation_space,
+            self.action_space,
+            self.lr_schedule,
+            **self._policy_constructor_kwargs(),
+            **self.policy_kwargs,
+        )
+        self.policy = self.policy.to(self.device)
+        self._convert_train_freq()
+        self._goal_dims_np = np.asarray(self.goal_dims, dtype=np.int64)
+        self._goal_range_np = np.asarray(self.goal_range, dtype=np.float32)
+        if self.subgoal_tolerance is None:
+            self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
+        self._new_manager_transitions = 0
+        self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
+        self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
+        self._relabel_rate_buffer: deque[float] = deque(maxlen=self._stats_window_size)
+        self._reset_training_goals()
+
+    def set_random_seed(self, seed: int | None = None) -> None:
+        """Seed everything SB3 seeds, plus the warm-up goal sampler (which SB3 knows nothing of).
+
+        :param seed: the seed.
+        """
+        super().set_random_seed(seed)
+        self._goal_rng = np.random.default_rng(seed)
+
+    def _reset_training_goals(self) -> None:
+        """Training-time goals live on the algorithm, one per env; they are reset whenever ``_last_obs`` is."""
+        n_envs = self.n_envs
+        self._goals = np.zeros((n_envs, len(self.goal_dims)), dtype=np.float32)
+        self._needs_goal = np.ones(n_envs, dtype=bool)
+        if getattr(self, "manager_buffer", None) is not None:
+            self.manager_buffer.reset_pending()
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ):
+        if self._vec_normalize_env is not None:
+            raise ValueError(
+                f"{type(self).__name__} does not support VecNormalize yet: sub-goals are relative changes of raw "
+                "observation dims. Normalise inside the env (a gymnasium ObservationWrapper) instead."
+            )
+        last_obs = self._last_obs
+        result = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        if self._last_obs is not last_obs:  # the env was reset: every env starts a fresh episode and a fresh goal
+            self._reset_training_goals()
+        return result
+
+    def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
+        super().set_env(env, force_reset)
+        if force_reset:
+            self._reset_training_goals()
+
+    # ------------------------------------------------------------------ acting during training
+    def current_subgoals(self) -> dict[str, np.ndarray]:
+        """The training-time sub-goal of every env (for visualisation while learning).
+
+        :return: ``relative`` (g, the change still asked for) and ``target`` (s + g on the goal dims), each
+            ``(n_envs, goal_dim)``; rows of envs whose manager acts at the next step hold the last goal.
+        """
+        assert self._last_obs is not None, "call learn() first"
+        last_obs = np.asarray(self._last_obs)
+        return {"relative": self._goals.copy(), "target": last_obs[:, self._goal_dims_np] + self._goals}
+
+    def _sample_action(
+        self,
+        learning_starts: int,
+        action_noise: ActionNoise | None = None,
+        n_envs: int = 1,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        assert self._last_obs is not None, "self._last_obs was not set"
+        obs = np.asarray(self._last_obs, dtype=np.float32)
+        warmup = self.num_timesteps < learning_starts
+        need = np.flatnonzero(self._needs_goal)
+        if need.size > 0:
+            # The manager acts at episode start and every c steps, independently in each env
+            if warmup:
+                goals = self._goal_rng.uniform(-self._goal_range_np, self._goal_range_np, size=(need.size, len(self.goal_dims)))
+            else:
+                with th.no_grad():
+                    obs_t = th.as_tensor(obs[need], device=self.device)
+                    goals = self.policy.manager_goal(obs_t, deterministic=False).cpu().numpy()
+            self._goals[need] = goals
+            self._needs_goal[need] = False
+            self.manager_buffer.start_segment(need, obs[need], self._goals[need])
+
+        if warmup:
+            scaled_action = self.policy.scale_action(np.array([self.action_space.sample() for _ in range(n_envs)]))
+        else:
+            with th.no_grad():
+                obs_t = th.as_tensor(obs, device=self.device)
+                goal_t = th.as_tensor(self._goals, device=self.device)
+                scaled_action = self.policy.worker_action(obs_t, goal_t, deterministic=False).cpu().numpy()
+        if action_noise is not None:
+            scaled_action = np.clip(scaled_action + action_noise(), -1, 1)
+        # The buffer stores the scaled action, the env gets it in its own bounds (as SB3 does)
+        return self.policy.unscale_action(scaled_action), scaled_action
+
+    def _store_transition(
+        self,
+        replay_buffer: ReplayBuffer,
+        buffer_action: np.ndarray,
+        new_obs: np.ndarray | dict[str, np.ndarray],
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        assert self._last_obs is not None
+        obs = np.asarray(self._last_obs, dtype=np.float32)
+        next_obs = np.array(new_obs, dtype=np.float32)  # a copy: VecEnv auto-reset put the next episode's obs there
+        for i, done in enumerate(dones):
+            if done and infos[i].get("terminal_observation") is not None:
+                next_obs[i] = infos[i]["terminal_observation"]
+        dims = self._goal_dims_np
+        goals = self._goals
+        next_goals = goal_transition(obs, goals, next_obs, dims)
+        worker_reward = self.intrinsic_reward_scale * intrinsic_reward(obs, goals, next_obs, dims)
+        if self.worker_env_reward_weight != 0.0:
+            worker_reward = worker_reward + self.worker_env_reward_weight * reward
+        replay_buffer.add(
+            np.concatenate([obs, goals], axis=1),
+            np.concatenate([next_obs, next_goals], axis=1),
+            buffer_action,
+            worker_reward.astype(np.float32),
+            dones,
+            infos,
+        )
+
+        lengths = self.manager_buffer.record_step(obs, buffer_action, self.manager_reward_scale * np.asarray(reward))
+        for i in np.flatnonzero(dones | (lengths >= self.manager_period)):
+            truncated = bool(dones[i]) and bool(infos[i].get("TimeLimit.truncated", False))
+            terminated = bool(dones[i]) and not truncated
+            self._subgoal_reached_buffer.append(float(np.linalg.norm(next_goals[i]) <= self.subgoal_tolerance))
+            self.manager_buffer.end_segment(int(i), next_obs[i], terminated=terminated, truncated=truncated)
+            self._needs_goal[i] = True
+            self._new_manager_transitions += 1
+        self._goals = next_goals.astype(np.float32)
+        self._last_obs = new_obs  # type: ignore[assignment]
+
+    # ------------------------------------------------------------------ training
+    def _worker_optimizers(self) -> list[th.optim.Optimizer]:
+        worker = self.policy.worker
+        optimizers = [worker.actor.optimizer, worker.critic.optimizer]
+        if self.policy.worker_ent_coef is not None and self.policy.worker_ent_coef.optimizer is not None:
+            optimizers.append(self.policy.worker_ent_coef.optimizer)
+        return optimizers
+
+    def _manager_optimizers(self) -> list[th.optim.Optimizer]:
+        manager = self.policy.manager
+        optimizers = [manager.actor.optimizer, manager.critic.optimizer]
+        if self.policy.manager_ent_coef.optimizer is not None:
+            optimizers.append(self.policy.manager_ent_coef.optimizer)
+        return optimizers
+
+    def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
+        """One gradient step of the worker on a replay batch (SAC or DDPG, per subclass).
+
+        :param batch: SB3 ``ReplayBufferSamples`` of worker transitions.
+        :param step: index of this step within the current training round.
+        """
+        raise NotImplementedError
+
+    def _manager_gradient_step(self) -> dict[str, th.Tensor]:
+        """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
+        data = self.manager_buffer.sample(self.manager_batch_size)
+        goals = data.goals
+        logs: dict[str, th.Tensor] = {}
+        if self.relabel:
+            dims = self.policy.goal_dims_t
+            result = relabel_goals(
+                data.goals,
+                data.observations[:, dims],
+                data.next_observations[:, dims],
+                data.segment_observations,
+                data.segment_actions,
+                data.segment_mask,
+                dims,
+                self.policy.goal_range_t,
+                self.policy.worker_log_likelihood,
+                n_samples=self.relabel_samples,
+                threshold=self.relabel_threshold,
+            )
+            goals = result.goals
+            logs["relabel_rate"] = result.relabeled.float().mean()
+        # The manager's SAC acts in [-1, 1]; goals are stored in goal units
+        batch = TransitionBatch(data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones,
+                                data.rewards)
+        logs.update(sac_update(self.policy.manager, self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
+        return logs
+
+    def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self._worker_optimizers())
+        worker_logs = [self._worker_gradient_step(self.replay_buffer.sample(batch_size), step) for step in range(gradient_steps)]
+        self._n_updates += gradient_steps
+
+        n_manager = self._new_manager_transitions if self.manager_gradient_steps < 0 else self.manager_gradient_steps
+        self._new_manager_transitions = 0
+        manager_logs: list[dict[str, th.Tensor]] = []
+        if n_manager > 0 and self.manager_buffer.size() > 0:
+            manager_lr = self.manager_lr_schedule(self._current_progress_remaining)
+            for optimizer in self._manager_optimizers():
+                update_learning_rate(optimizer, manager_lr)
+            manager_logs = [self._manager_gradient_step() for _ in range(n_manager)]
+            self._n_manager_updates += n_manager
+            self.logger.record("train/manager_learning_rate", manager_lr)
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/manager_n_updates", self._n_manager_updates, exclude="tensorboard")
+        for key, value in mean_logs(worker_logs).items():
+            self.logger.record(f"train/worker_{key}", value)
+        if manager_logs:
+            averaged = mean_logs(manager_logs)
+            if "relabel_rate" in averaged:
+                self._relabel_rate_buffer.append(averaged.pop("relabel_rate"))
+            for key, value in averaged.items():
+                self.logger.record(f"train/manager_{key}", value)
+
+    def dump_logs(self) -> None:
+        if self._subgoal_reached_buffer:
+            self.logger.record("rollout/subgoal_reached", safe_mean(list(self._subgoal_reached_buffer)))
+        if self._relabel_rate_buffer:
+            self.logger.record("rollout/relabel_rate", safe_mean(list(self._relabel_rate_buffer)))
+        super().dump_logs()
+
+    # ------------------------------------------------------------------ evaluation-time acting
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray,
+        state: HierarchyState | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, HierarchyState]:
+        """Act with goals carried in ``state`` (never the training goals), as ``evaluate_policy`` expects.
+
+        :param observation: the observation(s).
+        :param state: the state returned by the previous call, or ``None`` at the start.
+        :param episode_start: per env, whether this observation starts an episode (the manager then acts).
+        :param deterministic: deterministic actions at both levels.
+        :return: actions and the next state; ``policy.subgoal_from_state(state)`` gives the current sub-goal.
+        """
+        return self.policy.predict(observation, state, episode_start, deterministic)
+
+    # ------------------------------------------------------------------ save / load
+    def _excluded_save_params(self) -> list[str]:
+        return [
+            *super()._excluded_save_params(),
+            "manager_buffer",
+            "manager_lr_schedule",
+            "_goals",
+            "_needs_goal",
+            "_goal_rng",
+            "_subgoal_reached_buffer",
+            "_relabel_rate_buffer",
+        ]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        # Entropy coefficients live inside `policy` (policy.pth); their optimizers are listed explicitly, because a
+        # module or optimizer missing here is silently re-initialised by load().
+        state_dicts = [
+            "policy",
+            "policy.manager.actor.optimizer",
+            "policy.manager.critic.optimizer",
+            "policy.worker.actor.optimizer",
+            "policy.worker.critic.optimizer",
+        ]
+        if self.policy.manager_ent_coef.optimizer is not None:
+            state_dicts.append("policy.manager_ent_coef.optimizer")
+        if self.policy.worker_ent_coef is not None and self.policy.worker_ent_coef.optimizer is not None:
+            state_dicts.append("policy.worker_ent_coef.optimizer")
+        return state_dicts, []
+
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+        """Save both levels' replay buffers (worker and manager, incl. unfinished segments) in one pickle.
+
+        :param path: file to write (``.pkl`` is added by SB3 when missing).
+        """
+        save_to_pkl(path, {"worker": self.replay_buffer, "manager": self.manager_buffer}, self.verbose)
+
+    def load_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase, truncate_last_traj: bool = True) -> None:
+        """Load both replay buffers written by :meth:`save_replay_buffer`.
+
+        :param path: the pickle file.
+        :param truncate_last_traj: unused (kept for SB3's signature; there is no HER buffer here).
+        """
+        data = load_from_pkl(path, self.verbose)
+        if not isinstance(data, dict) or set(data) != {"worker", "manager"}:
+            raise ValueError(
+                f"{path} is not a {type(self).__name__} replay buffer file (expected the worker and manager buffers "
+                "written by save_replay_buffer)"
+            )
+        worker, manager = data["worker"], data["manager"]
+        if not isinstance(worker, ReplayBuffer) or not isinstance(manager, ManagerSegmentBuffer):
+            raise TypeError(f"{path}: unexpected buffer types {type(worker).__name__}, {type(manager).__name__}")
+        if manager.segment_length != self.manager_period or manager.n_envs != self.n_envs:
+            raise ValueError(
+                f"{path}: the manager buffer was written with manager_period={manager.segment_length}, n_envs="
+                f"{manager.n_envs}; this model has manager_period={self.manager_period}, n_envs={self.n_envs}"
+            )
+        worker.device = self.device
+        manager.device = self.device
+        self.replay_buffer, self.manager_buffer = worker, manager
+        # Segments left open in the file belong to episodes of the old env run; the next learn() resets the env
+        # (or continues it, then goals are re-drawn for every env)
+        self._reset_training_goals()
+
+    def learn(
+        self: SelfHierarchical,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "run",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfHierarchical:
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+

@@ -1,0 +1,252 @@
+"""The two-level policy: one SB3 ``BasePolicy`` owning the manager and the worker as submodules.
+
+Owning both levels in one module keeps SB3's machinery working unchanged: ``policy.pth`` in the zip holds both levels
+(and their entropy coefficients), ``set_training_mode``/``.to(device)`` reach everything, ``policy.save()`` works.
+
+Acting carries the hierarchy's memory in ``state``, the way ``RecurrentPPO`` carries LSTM states, so
+``evaluate_policy`` and ``EvalCallback`` work and never touch the training-time goals held by the algorithm::
+
+    state = (previous goal-dim observation, current relative goal, steps since the manager acted)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from stable_baselines3.sac.policies import SACPolicy
+from torch import nn
+
+from sb3_hier.common.goals import goal_transition
+from sb3_hier.common.updates import EntropyCoefficient
+
+#: what ``predict`` returns as ``state``: (previous goal-dim obs, current relative goal, steps since the manager acted)
+HierarchyState = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def worker_observation_space(observation_space: spaces.Box, goal_dim: int) -> spaces.Box:
+    """The worker's input space: the env observation followed by the (unbounded) relative goal.
+
+    The goal part is unbounded because the goal transition g' = s + g − s' can leave the manager's box.
+
+    :param observation_space: the env's flat Box observation space.
+    :param goal_dim: number of goal dims.
+    """
+    low = np.concatenate([observation_space.low, np.full(goal_dim, -np.inf)]).astype(np.float32)
+    high = np.concatenate([observation_space.high, np.full(goal_dim, np.inf)]).astype(np.float32)
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+class HierarchicalPolicy(BasePolicy):
+    """Manager (SAC on the env observation, acting in the goal box) + worker (on observation ⊕ goal).
+
+    Subclasses choose the worker: :class:`sb3_hier.hsac.policies.HierarchicalSACPolicy` (tanh-Gaussian SAC) or
+    :class:`sb3_hier.hddpg.policies.HierarchicalDDPGPolicy` (deterministic).
+
+    :param observation_space: the env's flat Box observation space.
+    :param action_space: the env's Box action space (the worker's).
+    :param lr_schedule: the worker's learning-rate schedule.
+    :param goal_dims: observation indices the goals address.
+    :param goal_range: half-widths of the goal box.
+    :param manager_period: steps between manager decisions (the paper's c).
+    :param manager_lr_schedule: the manager's learning-rate schedule (default: the worker's).
+    :param net_arch: hidden layers of both levels (SB3 format); default [256, 256] (seed §4.2).
+    :param activation_fn: activation of both levels.
+    :param manager_kwargs: extra ``SACPolicy`` kwargs of the manager only (e.g. ``net_arch``), override the above.
+    :param worker_kwargs: extra kwargs of the worker's policy class only, override the above.
+    :param manager_ent_coef: the manager's entropy coefficient (float, ``"auto"`` or ``"auto_<init>"``).
+    :param worker_ent_coef: the worker's entropy coefficient (ignored by deterministic workers).
+    :param manager_target_entropy: target entropy of a learned manager α (``"auto"`` = −goal_dim).
+    :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
+    """
+
+    worker_policy_class: type[BasePolicy] = SACPolicy
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        goal_dims: np.ndarray | list[int] = (0,),  # type: ignore[assignment]
+        goal_range: np.ndarray | list[float] = (1.0,),  # type: ignore[assignment]
+        manager_period: int = 10,
+        manager_lr_schedule: Schedule | None = None,
+        net_arch: list[int] | dict[str, list[int]] | None = None,
+        activation_fn: type[nn.Module] = nn.ReLU,
+        manager_kwargs: dict[str, Any] | None = None,
+        worker_kwargs: dict[str, Any] | None = None,
+        manager_ent_coef: float | str = "auto",
+        worker_ent_coef: float | str = 0.2,
+        manager_target_entropy: float | str = "auto",
+        worker_target_entropy: float | str = "auto",
+    ) -> None:
+        assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
+        super().__init__(observation_space, action_space, squash_output=True)
+        self.goal_dims = np.asarray(goal_dims, dtype=np.int64)
+        self.goal_range = np.asarray(goal_range, dtype=np.float32)
+        self.goal_dim = len(self.goal_dims)
+        self.manager_period = int(manager_period)
+        self.net_arch = [256, 256] if net_arch is None else net_arch
+        self.activation_fn = activation_fn
+        self.manager_kwargs = dict(manager_kwargs or {})
+        self.worker_kwargs = dict(worker_kwargs or {})
+        self.manager_ent_coef_init = manager_ent_coef
+        self.worker_ent_coef_init = worker_ent_coef
+        self.manager_target_entropy = manager_target_entropy
+        self.worker_target_entropy = worker_target_entropy
+
+        #: the manager's action space: a relative change of the goal dims, within ±goal_range
+        self.goal_space = spaces.Box(-self.goal_range, self.goal_range, dtype=np.float32)
+        self.worker_observation_space = worker_observation_space(observation_space, self.goal_dim)
+        manager_lr_schedule = manager_lr_schedule or lr_schedule
+        common = {"net_arch": self.net_arch, "activation_fn": activation_fn}
+        self.manager = SACPolicy(self.observation_space, self.goal_space, manager_lr_schedule, **{**common, **self.manager_kwargs})
+        self.worker = self.worker_policy_class(
+            self.worker_observation_space, self.action_space, lr_schedule, **{**common, **self.worker_kwargs}
+        )
+        self.manager_ent_coef = EntropyCoefficient(
+            manager_ent_coef, self._target_entropy(manager_target_entropy, self.goal_dim), manager_lr_schedule(1)
+        )
+        self.worker_ent_coef = self._make_worker_ent_coef(lr_schedule)
+        # Torch copies of the goal configuration for the training path (moved with .to(device))
+        self.register_buffer("goal_dims_t", th.as_tensor(self.goal_dims), persistent=False)
+        self.register_buffer("goal_range_t", th.as_tensor(self.goal_range), persistent=False)
+
+    @staticmethod
+    def _target_entropy(value: float | str, dim: int) -> float:
+        if value == "auto":
+            return -float(dim)
+        return float(value)
+
+    def _make_worker_ent_coef(self, lr_schedule: Schedule) -> EntropyCoefficient | None:
+        action_dim = int(np.prod(self.action_space.shape))  # type: ignore[arg-type]
+        return EntropyCoefficient(
+            self.worker_ent_coef_init, self._target_entropy(self.worker_target_entropy, action_dim), lr_schedule(1)
+        )
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            goal_dims=self.goal_dims,
+            goal_range=self.goal_range,
+            manager_period=self.manager_period,
+            net_arch=self.net_arch,
+            activation_fn=self.activation_fn,
+            manager_kwargs=self.manager_kwargs,
+            worker_kwargs=self.worker_kwargs,
+            manager_ent_coef=self.manager_ent_coef_init,
+            worker_ent_coef=self.worker_ent_coef_init,
+            manager_target_entropy=self.manager_target_entropy,
+            worker_target_entropy=self.worker_target_entropy,
+        )
+        return data
+
+    def set_training_mode(self, mode: bool) -> None:
+        self.manager.set_training_mode(mode)
+        self.worker.set_training_mode(mode)
+        self.training = mode
+
+    # ------------------------------------------------------------------ the two levels
+    def manager_goal(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:
+        """Sub-goals (in goal units, inside ±goal_range) for a batch of env observations.
+
+        :param obs: env observations, ``(batch, obs_dim)``.
+        :param deterministic: use the mean of the manager's distribution.
+        """
+        scaled = self.manager._predict(obs, deterministic=deterministic)  # tanh-squashed, in [-1, 1]
+        return scaled * self.goal_range_t
+
+    def worker_action(self, obs: th.Tensor, goal: th.Tensor, deterministic: bool = False) -> th.Tensor:
+        """Scaled worker actions in [-1, 1] for observations and their current relative goals.
+
+        :param obs: env observations, ``(batch, obs_dim)``.
+        :param goal: relative goals, ``(batch, goal_dim)``.
+        :param deterministic: act deterministically.
+        """
+        return self.worker._predict(th.cat([obs, goal], dim=-1), deterministic=deterministic)
+
+    def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """log π_w(a | s ⊕ g) of scaled actions under the current worker (used by the off-policy correction).
+
+        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
+        :param actions: scaled actions in [-1, 1], ``(N, act_dim)``.
+        :return: ``(N,)`` log-likelihoods.
+        """
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ acting with explicit state
+    def initial_state(self, n_envs: int) -> HierarchyState:
+        """A state meaning "the manager acts at the next step" for ``n_envs`` envs."""
+        return (
+            np.zeros((n_envs, self.goal_dim), dtype=np.float32),
+            np.zeros((n_envs, self.goal_dim), dtype=np.float32),
+            np.full(n_envs, self.manager_period, dtype=np.int64),
+        )
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        # Without a state every call is an episode start: the manager picks a fresh goal for each observation.
+        assert isinstance(observation, th.Tensor)
+        goal = self.manager_goal(observation, deterministic)
+        return self.worker_action(observation, goal, deterministic)
+
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray,
+        state: HierarchyState | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, HierarchyState]:
+        """Actions for observations, carrying the current goals and manager clocks in ``state``.
+
+        The manager acts where ``episode_start`` is true, where ``state`` is ``None``, or every ``manager_period``
+        steps; in between the goal follows g' = s + g − s'.
+
+        :param observation: env observation(s), ``(obs_dim,)`` or ``(n_envs, obs_dim)``.
+        :param state: the state returned by the previous call (``None`` at the start).
+        :param episode_start: per env, whether a new episode starts with this observation.
+        :param deterministic: act deterministically at both levels.
+        :return: the actions (in the env's action bounds) and the new state.
+        """
+        self.set_training_mode(False)
+        if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
+            raise ValueError("predict() got an (obs, info) tuple: pass only the observation, e.g. `obs, info = env.reset()`")
+        obs_tensor, vectorized = self.obs_to_tensor(observation)
+        assert isinstance(obs_tensor, th.Tensor)
+        n_envs = obs_tensor.shape[0]
+        obs_np = obs_tensor.cpu().numpy()
+        prev_goal_obs, goal, steps = self.initial_state(n_envs) if state is None else (np.copy(s) for s in state)
+        if goal.shape != (n_envs, self.goal_dim):
+            raise ValueError(f"state holds goals of shape {goal.shape}, expected ({n_envs}, {self.goal_dim})")
+        new_goal = steps >= self.manager_period
+        if episode_start is not None:
+            new_goal |= np.asarray(episode_start, dtype=bool).reshape(n_envs)
+        # between manager decisions: g_{t+1} = s_t + g_t − s_{t+1} (on the goal dims)
+        current = obs_np[:, self.goal_dims]
+        follow = ~new_goal
+        if follow.any():
+            goal[follow] = goal_transition(prev_goal_obs[follow], goal[follow], current[follow], np.arange(self.goal_dim))
+        with th.no_grad():
+            if new_goal.any():
+                goal[new_goal] = self.manager_goal(obs_tensor[th.as_tensor(new_goal)], deterministic).cpu().numpy()
+                steps[new_goal] = 0
+            scaled = self.worker_action(obs_tensor, th.as_tensor(goal, device=self.device), deterministic)
+        actions = self.unscale_action(scaled.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]
+        new_state: HierarchyState = (current.astype(np.float32), goal.astype(np.float32), steps + 1)
+        if not vectorized:
+            actions = actions.squeeze(axis=0)
+        return actions, new_state
+
+    @staticmethod
+    def subgoal_from_state(state: HierarchyState) -> dict[str, np.ndarray]:
+        """The sub-goal a ``predict`` state holds, for visualisation.
+
+        :param state: a state returned by :meth:`predict`.
+        :return: ``relative`` (g: the change still asked for) and ``target`` (s + g: where the manager wants the goal
+            dims to be), each ``(n_envs, goal_dim)``.
+        """
+        prev_goal_obs, goal, _ = state
+        return {"relative": goal.copy(), "target": prev_goal_obs + goal}

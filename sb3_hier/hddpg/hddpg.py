@@ -1,0 +1,74 @@
+"""HierarchicalDDPG: the seed's ablation — the same SAC manager and relabeling over a deterministic DDPG worker."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+
+from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
+from sb3_hier.common.policies import HierarchicalPolicy
+from sb3_hier.common.updates import deterministic_update
+from sb3_hier.hddpg.policies import HierarchicalDDPGPolicy
+
+SelfHierarchicalDDPG = TypeVar("SelfHierarchicalDDPG", bound="HierarchicalDDPG")
+
+
+class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
+    """HierarchicalSAC with the worker replaced by DDPG (deterministic actor, one critic, Gaussian action noise).
+
+    Only the worker differs: its update is SB3's TD3 step with one critic, no target smoothing and no policy delay
+    (i.e. DDPG), and the relabeling scores goals with HIRO's Gaussian surrogate around the deterministic action.
+
+    All arguments of :class:`~sb3_hier.common.hierarchy.HierarchicalOffPolicyAlgorithm`, plus:
+
+    :param action_noise_std: std of the Gaussian exploration noise on the worker's scaled actions (used when
+        ``action_noise`` is not given, and as the σ of the relabeling surrogate).
+    """
+
+    policy_aliases: ClassVar[dict[str, type[HierarchicalPolicy]]] = {"MlpPolicy": HierarchicalDDPGPolicy}
+
+    def __init__(
+        self,
+        policy: str | type[HierarchicalPolicy] = "MlpPolicy",
+        env: GymEnv | str | None = None,
+        goal_dims: str | list[int] | np.ndarray = "auto",
+        goal_range: str | float | list[float] | np.ndarray = "auto",
+        manager_period: int = 10,
+        learning_rate: float | Schedule = 3e-4,
+        action_noise_std: float = 0.1,
+        action_noise: ActionNoise | None = None,
+        **kwargs: Any,
+    ) -> None:
+        self.action_noise_std = action_noise_std
+        init_model = kwargs.pop("_init_setup_model", True)
+        super().__init__(policy, env, goal_dims, goal_range, manager_period, learning_rate, action_noise=action_noise,
+                         _init_setup_model=False, **kwargs)
+        if init_model:
+            if not float(self.action_noise_std) > 0:
+                raise ValueError(f"action_noise_std={action_noise_std!r}: must be > 0")
+            if self.action_noise is None:
+                n_actions = int(np.prod(self.action_space.shape))  # type: ignore[arg-type]
+                self.action_noise = NormalActionNoise(np.zeros(n_actions), self.action_noise_std * np.ones(n_actions))
+            self._validate_configuration()
+            self._setup_model()
+
+    def _policy_constructor_kwargs(self) -> dict[str, Any]:
+        return {**super()._policy_constructor_kwargs(), "exploration_std": float(self.action_noise_std)}
+
+    def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
+        return deterministic_update(self.policy.worker, batch, self.gamma, self.tau, update_actor=True)  # type: ignore[arg-type]
+
+    def learn(
+        self: SelfHierarchicalDDPG,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "HierarchicalDDPG",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfHierarchicalDDPG:
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)

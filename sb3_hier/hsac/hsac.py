@@ -1,0 +1,89 @@
+"""HierarchicalSAC: a SAC manager proposing relative sub-goals to a goal-conditioned SAC worker (seed paper §3)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+
+from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
+from sb3_hier.common.policies import HierarchicalPolicy
+from sb3_hier.common.updates import sac_update
+from sb3_hier.hsac.policies import HierarchicalSACPolicy
+
+SelfHierarchicalSAC = TypeVar("SelfHierarchicalSAC", bound="HierarchicalSAC")
+
+
+class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
+    """Two-level Soft Actor-Critic with HIRO's relative goals and off-policy goal relabeling.
+
+    Every ``manager_period`` (c) steps the manager (SAC on the env observation) emits a sub-goal g, a desired
+    change of the observation dims ``goal_dims``. The worker (SAC on observation ⊕ g, fixed entropy coefficient 0.2
+    by default) is paid −‖s + g − s'‖ while g follows the state (g' = s + g − s'); the manager is paid the scaled sum
+    of env rewards over its c steps, and its old transitions are relabeled with the goal the current worker most
+    likely pursued (its real tanh-Gaussian log-likelihood of the recorded actions).
+
+    All arguments of :class:`~sb3_hier.common.hierarchy.HierarchicalOffPolicyAlgorithm`, plus:
+
+    :param ent_coef: the worker's entropy coefficient: a float (default 0.2, seed Table 1), ``"auto"`` or
+        ``"auto_<initial value>"`` as in SB3's SAC.
+    :param target_entropy: target entropy when the worker's coefficient is learned (``"auto"`` = −action_dim).
+    :param target_update_interval: worker gradient steps between target-critic updates.
+
+    Example::
+
+        from sb3_hier import HierarchicalSAC
+        model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", verbose=1).learn(20_000)
+    """
+
+    policy_aliases: ClassVar[dict[str, type[HierarchicalPolicy]]] = {"MlpPolicy": HierarchicalSACPolicy}
+
+    def __init__(
+        self,
+        policy: str | type[HierarchicalPolicy] = "MlpPolicy",
+        env: GymEnv | str | None = None,
+        goal_dims: str | list[int] | np.ndarray = "auto",
+        goal_range: str | float | list[float] | np.ndarray = "auto",
+        manager_period: int = 10,
+        learning_rate: float | Schedule = 3e-4,
+        ent_coef: float | str = 0.2,
+        target_entropy: float | str = "auto",
+        target_update_interval: int = 1,
+        **kwargs: Any,
+    ) -> None:
+        self.ent_coef = ent_coef
+        self.target_entropy = target_entropy
+        self.target_update_interval = target_update_interval
+        super().__init__(policy, env, goal_dims, goal_range, manager_period, learning_rate, **kwargs)
+
+    def _validate_configuration(self) -> None:
+        super()._validate_configuration()
+        if isinstance(self.ent_coef, str):
+            if not self.ent_coef.startswith("auto"):
+                raise ValueError(f"ent_coef={self.ent_coef!r}: expected a positive float, 'auto' or 'auto_<initial value>'")
+        elif not float(self.ent_coef) > 0:
+            raise ValueError(f"ent_coef={self.ent_coef!r}: a fixed entropy coefficient must be > 0")
+        if isinstance(self.target_update_interval, bool) or not isinstance(self.target_update_interval, int) or (
+            self.target_update_interval < 1
+        ):
+            raise ValueError(f"target_update_interval={self.target_update_interval!r}: must be an integer >= 1")
+
+    def _policy_constructor_kwargs(self) -> dict[str, Any]:
+        return {**super()._policy_constructor_kwargs(), "worker_ent_coef": self.ent_coef, "worker_target_entropy": self.target_entropy}
+
+    def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
+        update_target = (self._n_updates + step) % self.target_update_interval == 0
+        return sac_update(self.policy.worker, self.policy.worker_ent_coef, batch, self.gamma, self.tau, update_target)  # type: ignore[arg-type]
+
+    def learn(
+        self: SelfHierarchicalSAC,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "HierarchicalSAC",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfHierarchicalSAC:
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)

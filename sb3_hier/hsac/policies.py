@@ -1,0 +1,33 @@
+"""Policies of HierarchicalSAC: SAC manager + tanh-Gaussian SAC worker."""
+
+from __future__ import annotations
+
+import torch as th
+from stable_baselines3.sac.policies import SACPolicy
+
+from sb3_hier.common.policies import HierarchicalPolicy
+
+
+class HierarchicalSACPolicy(HierarchicalPolicy):
+    """Manager and worker are both SB3 ``SACPolicy``s (tanh-squashed Gaussians with learned, state-dependent log-std).
+
+    The off-policy correction scores goals with the worker's *real* log-likelihood of the recorded actions, including
+    the tanh change of variables (as h-baselines does for a SAC worker), not HIRO's squared-error surrogate.
+    """
+
+    worker_policy_class = SACPolicy
+
+    def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """log π_w(a | s ⊕ g) = log N(atanh a; μ, σ) − Σ log(1 − a²), for scaled actions a in [-1, 1].
+
+        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
+        :param actions: scaled actions, ``(N, act_dim)``.
+        """
+        actor = self.worker.actor
+        mean, log_std, kwargs = actor.get_action_dist_params(worker_obs)
+        dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
+        # SB3's TanhBijector clips |a| to 1 − eps before atanh, so actions stored at the bounds stay finite
+        return dist.log_prob(actions)
+
+
+MlpPolicy = HierarchicalSACPolicy
