@@ -300,7 +300,8 @@ class FrictionRandomization(gym.Wrapper):
         """Names of the geoms whose friction is scaled."""
         if self._explicit_geoms is not None:
             return list(self._explicit_geoms)
-        rs = self.env.unwrapped.robosuite_env
+        unwrapped: Any = self.env.unwrapped
+        rs = unwrapped.robosuite_env
         names: list[str] = []
         for obj in getattr(rs.model, "mujoco_objects", None) or []:
             names += list(obj.contact_geoms)
