@@ -118,13 +118,17 @@ def resolve_goal_config(
     if not np.issubdtype(dims_arr.dtype, np.integer):
         raise TypeError(f"goal_dims={goal_dims!r}: indices must be integers, got dtype {dims_arr.dtype}")
     if dims_arr.min() < 0 or dims_arr.max() >= obs_dim:
-        raise ValueError(f"goal_dims={dims_arr.tolist()}: every index must lie in [0, {obs_dim - 1}] (observation size {obs_dim})")
+        raise ValueError(
+            f"goal_dims={dims_arr.tolist()}: every index must lie in [0, {obs_dim - 1}] (observation size {obs_dim})"
+        )
     if len(np.unique(dims_arr)) != len(dims_arr):
         raise ValueError(f"goal_dims={dims_arr.tolist()}: indices must be distinct")
 
     if isinstance(goal_range, str):
         if goal_range != "auto":
-            raise ValueError(f"goal_range={goal_range!r}: expected 'auto', a positive float or one positive float per goal dim")
+            raise ValueError(
+                f"goal_range={goal_range!r}: expected 'auto', a positive float or one positive float per goal dim"
+            )
         if spec is None:
             raise ValueError("goal_range='auto' but the environment exposes no `goal_spec`; pass goal_range=... explicitly")
         if not isinstance(goal_dims, str) and tuple(dims_arr.tolist()) != spec.dims:

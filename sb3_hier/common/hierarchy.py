@@ -23,9 +23,11 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
@@ -34,7 +36,7 @@ from sb3_hier.common.buffers import ManagerSegmentBuffer
 from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition, intrinsic_reward, resolve_goal_config
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
-from sb3_hier.common.updates import TransitionBatch, mean_logs, sac_update
+from sb3_hier.common.updates import TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
 
@@ -57,6 +59,43 @@ def _check_finite(name: str, value: Any, minimum: float | None = None, strict: b
     if minimum is not None and (number <= minimum if strict else number < minimum):
         raise ValueError(f"{name}={value!r}: must be {'>' if strict else '>='} {minimum}")
     return number
+
+
+def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, algo: str) -> None:
+    """A hierarchical agent needs flat Box observations (goal dims index into them) and Box actions.
+
+    :param observation_space: the env's observation space.
+    :param action_space: the env's action space.
+    :param algo: the algorithm's name, for the message.
+    """
+    if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
+        raise TypeError(
+            f"{algo} needs a flat 1-D gymnasium.spaces.Box observation space, got {observation_space}. Flatten a Dict "
+            "observation first, e.g. gymnasium.wrappers.FlattenObservation(env), and index goal_dims into the flat "
+            "vector (gymnasium.spaces.flatten_space shows the layout)."
+        )
+    if not isinstance(action_space, spaces.Box):
+        raise TypeError(
+            f"{algo} needs a continuous gymnasium.spaces.Box action space (the worker is a tanh-Gaussian or "
+            f"deterministic actor), got {action_space}"
+        )
+
+
+def check_ent_coef(name: str, value: Any) -> None:
+    """Validate an entropy coefficient argument: a positive float, ``"auto"`` or ``"auto_<positive float>"``.
+
+    :param name: the argument's name (for the message).
+    :param value: its value.
+    """
+    if isinstance(value, str):
+        try:
+            init_value = parse_auto_ent_coef(value)
+        except ValueError:
+            raise ValueError(f"{name}={value!r}: expected a positive float, 'auto' or 'auto_<initial value>'") from None
+        if not init_value > 0:
+            raise ValueError(f"{name}={value!r}: the initial value must be > 0")
+    elif not _check_finite(name, value) > 0:
+        raise ValueError(f"{name}={value!r}: a fixed entropy coefficient must be > 0")
 
 
 class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
@@ -117,7 +156,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     policy: HierarchicalPolicy
     replay_buffer: ReplayBuffer
     manager_buffer: ManagerSegmentBuffer
-    policy_aliases: ClassVar[dict[str, type[HierarchicalPolicy]]] = {}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {}  # type: ignore[misc]
 
     def __init__(
         self,
@@ -160,6 +199,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
+        if env is not None:
+            # Check the spaces before SB3 does: its messages (e.g. "use MultiInputPolicy") do not apply here
+            env = maybe_make_env(env, verbose)
+            check_spaces(env.observation_space, env.action_space, type(self).__name__)
         super().__init__(
             policy,
             env,  # type: ignore[arg-type]
@@ -208,25 +251,28 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     # ------------------------------------------------------------------ configuration
     def _validate_configuration(self) -> None:
         """Check every hierarchical argument once, at construction, with errors that name the argument."""
-        if not isinstance(self.action_space, spaces.Box):
-            raise TypeError(
-                f"{type(self).__name__} needs a continuous gymnasium.spaces.Box action space (the worker is "
-                f"tanh-Gaussian/deterministic), got {self.action_space}"
-            )
-        self.goal_dims, self.goal_range = resolve_goal_config(self.observation_space, self.goal_dims, self.goal_range, self.env)
+        check_spaces(self.observation_space, self.action_space, type(self).__name__)
+        self.goal_dims, self.goal_range = resolve_goal_config(
+            self.observation_space, self.goal_dims, self.goal_range, self.env
+        )
         self.manager_period = _check_positive_int("manager_period (the paper's c)", self.manager_period)
         self.manager_buffer_size = _check_positive_int("manager_buffer_size", self.manager_buffer_size)
         self.manager_batch_size = _check_positive_int("manager_batch_size", self.manager_batch_size)
         self.batch_size = _check_positive_int("batch_size", self.batch_size)
         self.relabel_samples = _check_positive_int("relabel_samples", self.relabel_samples, minimum=0)
         if isinstance(self.manager_gradient_steps, bool) or not isinstance(self.manager_gradient_steps, (int, np.integer)):
-            raise TypeError(f"manager_gradient_steps={self.manager_gradient_steps!r}: must be an integer (-1 = one per transition)")
+            raise TypeError(
+                f"manager_gradient_steps={self.manager_gradient_steps!r}: must be an integer (-1 = one per transition)"
+            )
         if self.manager_gradient_steps < -1:
-            raise ValueError(f"manager_gradient_steps={self.manager_gradient_steps}: must be >= 0, or -1 for one per transition")
+            raise ValueError(
+                f"manager_gradient_steps={self.manager_gradient_steps}: must be >= 0, or -1 for one per transition"
+            )
         for name in ("gamma", "manager_gamma", "tau", "manager_tau"):
             value = _check_finite(name, getattr(self, name), minimum=0.0)
             if value > 1.0:
                 raise ValueError(f"{name}={value}: must lie in [0, 1]")
+        check_ent_coef("manager_ent_coef", self.manager_ent_coef)
         self.manager_reward_scale = _check_finite("manager_reward_scale", self.manager_reward_scale)
         self.intrinsic_reward_scale = _check_finite("intrinsic_reward_scale", self.intrinsic_reward_scale, minimum=0.0)
         self.worker_env_reward_weight = _check_finite("worker_env_reward_weight", self.worker_env_reward_weight)
@@ -359,7 +405,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if need.size > 0:
             # The manager acts at episode start and every c steps, independently in each env
             if warmup:
-                goals = self._goal_rng.uniform(-self._goal_range_np, self._goal_range_np, size=(need.size, len(self.goal_dims)))
+                goals = self._goal_rng.uniform(
+                    -self._goal_range_np, self._goal_range_np, size=(need.size, len(self.goal_dims))
+                )
             else:
                 with th.no_grad():
                     obs_t = th.as_tensor(obs[need], device=self.device)
@@ -411,10 +459,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         )
 
         lengths = self.manager_buffer.record_step(obs, buffer_action, self.manager_reward_scale * np.asarray(reward))
+        tolerance = float(self.subgoal_tolerance or 0.0)
         for i in np.flatnonzero(dones | (lengths >= self.manager_period)):
             truncated = bool(dones[i]) and bool(infos[i].get("TimeLimit.truncated", False))
             terminated = bool(dones[i]) and not truncated
-            self._subgoal_reached_buffer.append(float(np.linalg.norm(next_goals[i]) <= self.subgoal_tolerance))
+            self._subgoal_reached_buffer.append(float(np.linalg.norm(next_goals[i]) <= tolerance))
             self.manager_buffer.end_segment(int(i), next_obs[i], terminated=terminated, truncated=truncated)
             self._needs_goal[i] = True
             self._new_manager_transitions += 1
@@ -467,15 +516,18 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             goals = result.goals
             logs["relabel_rate"] = result.relabeled.float().mean()
         # The manager's SAC acts in [-1, 1]; goals are stored in goal units
-        batch = TransitionBatch(data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones,
-                                data.rewards)
+        batch = TransitionBatch(
+            data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones, data.rewards
+        )
         logs.update(sac_update(self.policy.manager, self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
         return logs
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate(self._worker_optimizers())
-        worker_logs = [self._worker_gradient_step(self.replay_buffer.sample(batch_size), step) for step in range(gradient_steps)]
+        worker_logs = [
+            self._worker_gradient_step(self.replay_buffer.sample(batch_size), step) for step in range(gradient_steps)
+        ]
         self._n_updates += gradient_steps
 
         n_manager = self._new_manager_transitions if self.manager_gradient_steps < 0 else self.manager_gradient_steps
@@ -598,4 +650,3 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         progress_bar: bool = False,
     ) -> SelfHierarchical:
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
-

@@ -65,6 +65,12 @@ class HierarchicalPolicy(BasePolicy):
     """
 
     worker_policy_class: type[BasePolicy] = SACPolicy
+    manager: SACPolicy
+    worker: Any  # SACPolicy or TD3Policy, per subclass
+    manager_ent_coef: EntropyCoefficient
+    worker_ent_coef: EntropyCoefficient | None
+    goal_dims_t: th.Tensor
+    goal_range_t: th.Tensor
 
     def __init__(
         self,
@@ -104,7 +110,9 @@ class HierarchicalPolicy(BasePolicy):
         self.worker_observation_space = worker_observation_space(observation_space, self.goal_dim)
         manager_lr_schedule = manager_lr_schedule or lr_schedule
         common = {"net_arch": self.net_arch, "activation_fn": activation_fn}
-        self.manager = SACPolicy(self.observation_space, self.goal_space, manager_lr_schedule, **{**common, **self.manager_kwargs})
+        self.manager = SACPolicy(
+            self.observation_space, self.goal_space, manager_lr_schedule, **{**common, **self.manager_kwargs}
+        )
         self.worker = self.worker_policy_class(
             self.worker_observation_space, self.action_space, lr_schedule, **{**common, **self.worker_kwargs}
         )

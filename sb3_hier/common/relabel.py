@@ -99,8 +99,9 @@ def relabel_goals(
     """
     with th.no_grad():
         candidates = candidate_goals(stored_goals, end_goal_obs - start_goal_obs, goal_range, n_samples, generator=generator)
-        scores = segment_log_likelihoods(candidates, segment_observations, segment_actions, segment_mask, goal_dims,
-                                         log_likelihood_fn)
+        scores = segment_log_likelihoods(
+            candidates, segment_observations, segment_actions, segment_mask, goal_dims, log_likelihood_fn
+        )
         chosen = scores.argmax(dim=1)
         if threshold is not None:
             steps = segment_mask.sum(dim=1).clamp(min=1.0)

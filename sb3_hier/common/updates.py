@@ -37,6 +37,20 @@ class TransitionBatch(NamedTuple):
     rewards: th.Tensor
 
 
+def parse_auto_ent_coef(ent_coef: str) -> float:
+    """Initial α of a learned entropy coefficient given as ``"auto"`` (1.0) or ``"auto_<initial value>"``.
+
+    :param ent_coef: the string.
+    """
+    head, _, tail = ent_coef.partition("_")
+    try:
+        if head != "auto":
+            raise ValueError
+        return float(tail) if tail else 1.0
+    except ValueError:
+        raise ValueError(f"ent_coef={ent_coef!r}: expected a positive float, 'auto' or 'auto_<initial value>'") from None
+
+
 class EntropyCoefficient(nn.Module):
     """SAC's entropy temperature α, fixed or learned (Haarnoja et al. 2018b), as a module so it is saved with the policy.
 
@@ -48,12 +62,12 @@ class EntropyCoefficient(nn.Module):
 
     def __init__(self, ent_coef: float | str, target_entropy: float, learning_rate: float) -> None:
         super().__init__()
+        self.log_ent_coef: nn.Parameter
+        self.fixed_ent_coef: th.Tensor
         self.target_entropy = float(target_entropy)
         self.optimizer: th.optim.Optimizer | None = None
         if isinstance(ent_coef, str):
-            if not ent_coef.startswith("auto"):
-                raise ValueError(f"ent_coef={ent_coef!r}: expected a positive float, 'auto' or 'auto_<initial value>'")
-            init_value = float(ent_coef.split("_")[1]) if "_" in ent_coef else 1.0
+            init_value = parse_auto_ent_coef(ent_coef)
             if not init_value > 0:
                 raise ValueError(f"ent_coef={ent_coef!r}: the initial value must be > 0")
             # log α is optimised, not α (softlearning#37), exactly as SB3 does

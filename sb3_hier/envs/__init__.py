@@ -1,6 +1,7 @@
 """Environments of sb3_hier, registered with gymnasium when ``sb3_hier`` (or ``sb3_hier.envs``) is imported.
 
-* ``sb3_hier/PointMass-v0`` (sparse) and ``sb3_hier/PointMassDense-v0`` … a fast pure-numpy 2-D point mass that must reach a far target (tests, docs, benchmarks).
+* ``sb3_hier/PointMass-v0`` (sparse) and ``sb3_hier/PointMassDense-v0`` … a fast pure-numpy 2-D point mass that
+  must reach a far target (tests, docs, benchmarks).
 * ``sb3_hier/Panda{Reach,Lift,PickPlace,Stack}-v0`` … robosuite Panda tasks (robosuite is imported lazily, on make).
 """
 

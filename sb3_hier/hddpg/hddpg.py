@@ -7,6 +7,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 import torch as th
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
+from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
@@ -29,7 +30,7 @@ class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
         ``action_noise`` is not given, and as the σ of the relabeling surrogate).
     """
 
-    policy_aliases: ClassVar[dict[str, type[HierarchicalPolicy]]] = {"MlpPolicy": HierarchicalDDPGPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HierarchicalDDPGPolicy}
 
     def __init__(
         self,
@@ -45,8 +46,17 @@ class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
     ) -> None:
         self.action_noise_std = action_noise_std
         init_model = kwargs.pop("_init_setup_model", True)
-        super().__init__(policy, env, goal_dims, goal_range, manager_period, learning_rate, action_noise=action_noise,
-                         _init_setup_model=False, **kwargs)
+        super().__init__(
+            policy,
+            env,
+            goal_dims,
+            goal_range,
+            manager_period,
+            learning_rate,
+            action_noise=action_noise,
+            _init_setup_model=False,
+            **kwargs,
+        )
         if init_model:
             if not float(self.action_noise_std) > 0:
                 raise ValueError(f"action_noise_std={action_noise_std!r}: must be > 0")

@@ -6,9 +6,10 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
+from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
-from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
+from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm, check_ent_coef
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.updates import sac_update
 from sb3_hier.hsac.policies import HierarchicalSACPolicy
@@ -38,7 +39,7 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
         model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", verbose=1).learn(20_000)
     """
 
-    policy_aliases: ClassVar[dict[str, type[HierarchicalPolicy]]] = {"MlpPolicy": HierarchicalSACPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HierarchicalSACPolicy}
 
     def __init__(
         self,
@@ -60,18 +61,20 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
 
     def _validate_configuration(self) -> None:
         super()._validate_configuration()
-        if isinstance(self.ent_coef, str):
-            if not self.ent_coef.startswith("auto"):
-                raise ValueError(f"ent_coef={self.ent_coef!r}: expected a positive float, 'auto' or 'auto_<initial value>'")
-        elif not float(self.ent_coef) > 0:
-            raise ValueError(f"ent_coef={self.ent_coef!r}: a fixed entropy coefficient must be > 0")
-        if isinstance(self.target_update_interval, bool) or not isinstance(self.target_update_interval, int) or (
-            self.target_update_interval < 1
+        check_ent_coef("ent_coef", self.ent_coef)
+        if (
+            isinstance(self.target_update_interval, bool)
+            or not isinstance(self.target_update_interval, int)
+            or (self.target_update_interval < 1)
         ):
             raise ValueError(f"target_update_interval={self.target_update_interval!r}: must be an integer >= 1")
 
     def _policy_constructor_kwargs(self) -> dict[str, Any]:
-        return {**super()._policy_constructor_kwargs(), "worker_ent_coef": self.ent_coef, "worker_target_entropy": self.target_entropy}
+        return {
+            **super()._policy_constructor_kwargs(),
+            "worker_ent_coef": self.ent_coef,
+            "worker_target_entropy": self.target_entropy,
+        }
 
     def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
         update_target = (self._n_updates + step) % self.target_update_interval == 0

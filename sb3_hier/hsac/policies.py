@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import torch as th
-from stable_baselines3.sac.policies import SACPolicy
+from stable_baselines3.sac.policies import Actor, SACPolicy
 
 from sb3_hier.common.policies import HierarchicalPolicy
 
@@ -23,7 +23,7 @@ class HierarchicalSACPolicy(HierarchicalPolicy):
         :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
         :param actions: scaled actions, ``(N, act_dim)``.
         """
-        actor = self.worker.actor
+        actor: Actor = self.worker.actor
         mean, log_std, kwargs = actor.get_action_dist_params(worker_obs)
         dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
         # SB3's TanhBijector clips |a| to 1 − eps before atanh, so actions stored at the bounds stay finite

@@ -1,0 +1,330 @@
+"""HierarchicalSAC / HierarchicalDDPG inside SB3: run, save/load, buffers, vector envs, callbacks, logging, errors."""
+
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+from sb3_hier.common.goals import intrinsic_reward
+from sb3_hier.envs.point import PointMassEnv
+
+ALGOS = [HierarchicalSAC, HierarchicalDDPG]
+ENV_ID = "sb3_hier/PointMass-v0"
+
+
+def _dense_env(horizon=60):
+    return PointMassEnv(reward_type="dense", horizon=horizon)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_run(algo, tiny_kwargs):
+    model = algo("MlpPolicy", ENV_ID, **tiny_kwargs)
+    model.learn(300)
+    assert model.num_timesteps == 300
+    assert model.manager_buffer.size() > 0 and model.replay_buffer.size() == 300
+    assert model._n_manager_updates > 0 and model._n_updates > 0
+
+
+def test_defaults_are_the_seed_table_1():
+    model = HierarchicalSAC("MlpPolicy", ENV_ID)
+    assert (model.learning_rate, model.batch_size, model.buffer_size) == (3e-4, 256, 1_000_000)
+    assert (model.manager_learning_rate, model.manager_batch_size, model.manager_buffer_size) == (1e-4, 128, 200_000)
+    assert model.gamma == model.manager_gamma == 0.99 and model.tau == model.manager_tau == 0.005
+    assert model.manager_period == 10
+    assert float(model.policy.worker_ent_coef.value()) == pytest.approx(0.2)
+    assert not model.policy.worker_ent_coef.learned
+    assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 1e-4
+    assert model.policy.worker.actor.optimizer.param_groups[0]["lr"] == 3e-4
+    assert model.policy.net_arch == [256, 256]
+    # goal_dims="auto" read the point-mass env's spec
+    assert model.goal_dims.tolist() == [0, 1] and model.goal_range.tolist() == [2.0, 2.0]
+
+
+def test_worker_transitions_carry_the_intrinsic_reward_and_goal_transition(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", _dense_env(), **{**tiny_kwargs, "learning_starts": 1000})
+    model.learn(120)
+    rb = model.replay_buffer
+    n = rb.size()
+    obs, next_obs = rb.observations[:n, 0], rb.next_observations[:n, 0]
+    s, g = obs[:, :6], obs[:, 6:]
+    s2, g2 = next_obs[:, :6], next_obs[:, 6:]
+    dims = np.array([0, 1])
+    # r = −‖s + g − s'‖ on the goal dims, and the stored next goal is s + g − s'
+    np.testing.assert_allclose(rb.rewards[:n, 0], intrinsic_reward(s, g, s2, dims), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(g2, s[:, dims] + g - s2[:, dims], rtol=1e-5, atol=1e-5)
+
+
+def test_manager_transitions_sum_scaled_env_rewards_over_c_steps(tiny_kwargs):
+    env = _dense_env(horizon=23)  # 23 = 4 × 5 + 3: every episode ends with a short segment
+    model = HierarchicalSAC("MlpPolicy", env, manager_reward_scale=0.5, **{**tiny_kwargs, "learning_starts": 1000})
+    model.learn(46)
+    mb = model.manager_buffer
+    assert mb.size() == 10  # two episodes of 4 full + 1 short segment
+    assert mb.segment_lengths[:5].tolist() == [5, 5, 5, 5, 3]
+    assert mb.timeouts[4] == 1.0 and mb.timeouts[:4].sum() == 0
+    # dense reward = −distance / arena each step: recompute it from the stored segment states
+    for row in range(4):
+        states = np.concatenate([mb.segment_observations[row, 1:], mb.next_observations[row][None]])
+        rewards = -np.linalg.norm(states[:, :2] - states[:, 4:6], axis=1) / env.arena
+        assert mb.rewards[row] == pytest.approx(0.5 * rewards.sum(), rel=1e-4)
+    # consecutive segments chain: each starts where the previous ended
+    np.testing.assert_allclose(mb.observations[1], mb.next_observations[0])
+
+
+def test_goal_is_constant_within_a_segment_in_absolute_terms(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", _dense_env(), **{**tiny_kwargs, "learning_starts": 1000})
+    model.learn(40)
+    rb = model.replay_buffer
+    obs = rb.observations[:40, 0]
+    target = obs[:, :2] + obs[:, 6:]  # s + g
+    # within each segment of c = 5 steps s + g stays fixed; the manager changes it at the segment boundary
+    for start in range(0, 40, 5):
+        np.testing.assert_allclose(target[start : start + 5], np.repeat(target[start][None], 5, axis=0), atol=1e-5)
+    assert not np.allclose(target[0], target[5])
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_save_load_identical_actions_and_parameters(algo, tiny_kwargs, tmp_path):
+    kwargs = dict(tiny_kwargs)
+    if algo is HierarchicalSAC:
+        kwargs["ent_coef"] = "auto"
+    model = algo("MlpPolicy", ENV_ID, **kwargs)
+    model.learn(200)
+    model.save(tmp_path / "model.zip")
+    loaded = algo.load(tmp_path / "model.zip", env=make_vec_env(ENV_ID, n_envs=1))
+
+    for (name, p), (_, q) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
+        assert th.equal(p, q), name
+    for attr in model._get_torch_save_params()[0][1:]:
+        a, b = _getattr(model, attr).state_dict(), _getattr(loaded, attr).state_dict()
+        assert a["param_groups"] == b["param_groups"], attr
+        for k in a["state"]:
+            for key in a["state"][k]:
+                assert th.equal(a["state"][k][key], b["state"][k][key]), attr
+    if algo is HierarchicalSAC:
+        assert loaded.policy.worker_ent_coef.learned
+        assert th.equal(model.policy.worker_ent_coef.log_ent_coef, loaded.policy.worker_ent_coef.log_ent_coef)
+
+    obs = np.stack([PointMassEnv().reset(seed=s)[0] for s in range(4)])
+    a1, s1 = model.predict(obs, deterministic=True)
+    a2, s2 = loaded.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(a1, a2)
+    for _ in range(7):  # carry the state across a manager boundary
+        a1, s1 = model.predict(obs, state=s1, deterministic=True)
+        a2, s2 = loaded.predict(obs, state=s2, deterministic=True)
+        np.testing.assert_array_equal(a1, a2)
+    assert loaded.goal_dims.tolist() == [0, 1] and loaded.manager_period == model.manager_period
+
+
+def _getattr(obj, dotted):
+    for part in dotted.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_replay_buffers_save_load_then_continue(algo, tiny_kwargs, tmp_path):
+    model = algo("MlpPolicy", ENV_ID, **tiny_kwargs)
+    model.learn(150)
+    model.save(tmp_path / "m.zip")
+    model.save_replay_buffer(tmp_path / "rb.pkl")
+    loaded = algo.load(tmp_path / "m.zip", env=make_vec_env(ENV_ID, n_envs=1))
+    loaded.load_replay_buffer(tmp_path / "rb.pkl")
+    assert loaded.replay_buffer.size() == model.replay_buffer.size() == 150
+    assert loaded.manager_buffer.size() == model.manager_buffer.size() > 0
+    np.testing.assert_array_equal(loaded.manager_buffer.segment_actions, model.manager_buffer.segment_actions)
+    n_manager = loaded.manager_buffer.size()
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 250
+    assert loaded.replay_buffer.size() == 250 and loaded.manager_buffer.size() > n_manager
+
+
+def test_load_replay_buffer_refuses_a_foreign_file(tiny_kwargs, tmp_path):
+    from stable_baselines3.common.save_util import save_to_pkl
+
+    model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
+    save_to_pkl(tmp_path / "x.pkl", model.replay_buffer)
+    with pytest.raises(ValueError, match="replay buffer file"):
+        model.load_replay_buffer(tmp_path / "x.pkl")
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_subproc_vec_env_with_independent_manager_clocks(algo, tiny_kwargs):
+    # two envs whose episodes have different lengths, so segments end at different times
+    env = SubprocVecEnv([lambda: _dense_env(horizon=17), lambda: _dense_env(horizon=23)])
+    model = algo("MlpPolicy", env, **tiny_kwargs)
+    model.learn(200)
+    mb = model.manager_buffer
+    rows = np.arange(mb.size())
+    lengths = {e: mb.segment_lengths[rows[mb.env_indices[rows] == e]].tolist() for e in (0, 1)}
+    # env 0: 3 × 5 + 2 per episode, env 1: 4 × 5 + 3
+    assert lengths[0][:4] == [5, 5, 5, 2]
+    assert lengths[1][:5] == [5, 5, 5, 5, 3]
+    assert model.num_timesteps == 200
+    env.close()
+
+
+def test_predict_state_manager_acts_every_c_steps(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
+    env = PointMassEnv()
+    obs, _ = env.reset(seed=0)
+    action, state = model.predict(obs)
+    targets = [model.policy.subgoal_from_state(state)["target"][0]]
+    for _ in range(11):
+        obs, *_ = env.step(action)
+        action, state = model.predict(obs, state=state, episode_start=np.array([False]))
+        targets.append(model.policy.subgoal_from_state(state)["target"][0])
+        assert action.shape == (2,)
+    targets = np.array(targets)
+    c = model.manager_period
+    # the absolute target s + g is fixed inside a period and redrawn at steps 0, c, 2c
+    assert np.allclose(targets[:c], targets[0], atol=1e-5)
+    assert not np.allclose(targets[c], targets[0])
+    # episode_start forces a new goal
+    _, fresh = model.predict(obs, state=state, episode_start=np.array([True]))
+    assert fresh[2][0] == 1
+
+
+def test_evaluation_never_touches_training_goals(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
+    model.learn(120)
+    goals_before = model._goals.copy()
+    needs_before = model._needs_goal.copy()
+    pending_before = model.manager_buffer.pending_lengths()
+    mean_reward, _ = evaluate_policy(model, make_vec_env(ENV_ID, n_envs=2), n_eval_episodes=2)
+    np.testing.assert_array_equal(goals_before, model._goals)
+    np.testing.assert_array_equal(needs_before, model._needs_goal)
+    np.testing.assert_array_equal(pending_before, model.manager_buffer.pending_lengths())
+    assert np.isfinite(mean_reward)
+
+
+def test_eval_and_checkpoint_callbacks(tiny_kwargs, tmp_path):
+    eval_cb = EvalCallback(
+        make_vec_env(ENV_ID, n_envs=1),
+        eval_freq=100,
+        n_eval_episodes=2,
+        log_path=str(tmp_path / "eval"),
+        best_model_save_path=str(tmp_path / "best"),
+    )
+    ckpt = CheckpointCallback(save_freq=150, save_path=str(tmp_path / "ckpt"), save_replay_buffer=True)
+    model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
+    model.learn(300, callback=[eval_cb, ckpt])
+    assert (tmp_path / "eval" / "evaluations.npz").exists()
+    assert (tmp_path / "best" / "best_model.zip").exists()
+    assert (tmp_path / "ckpt" / "rl_model_300_steps.zip").exists()
+    rb = tmp_path / "ckpt" / "rl_model_replay_buffer_300_steps.pkl"
+    assert rb.exists()
+    restored = HierarchicalSAC.load(tmp_path / "ckpt" / "rl_model_300_steps.zip", env=make_vec_env(ENV_ID, n_envs=1))
+    restored.load_replay_buffer(rb)
+    # SB3 calls callbacks right after env.step, before the transition is stored: the checkpoint holds 299 steps
+    assert restored.replay_buffer.size() == 299
+    assert model.manager_buffer.size() - 1 <= restored.manager_buffer.size() <= model.manager_buffer.size()
+
+
+def test_logging_keys(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", ENV_ID, ent_coef="auto", **tiny_kwargs)
+    logger = configure(None, [])
+    model.set_logger(logger)
+    recorded = {}
+    original_dump = logger.dump
+
+    def capture(step=0):
+        recorded.update(logger.name_to_value)
+        original_dump(step)
+
+    logger.dump = capture
+    model.learn(450, log_interval=1)
+    for key in (
+        "train/worker_actor_loss",
+        "train/worker_critic_loss",
+        "train/worker_ent_coef",
+        "train/worker_ent_coef_loss",
+        "train/manager_actor_loss",
+        "train/manager_critic_loss",
+        "train/manager_ent_coef",
+        "rollout/relabel_rate",
+        "rollout/subgoal_reached",
+    ):
+        assert key in recorded, key
+    assert 0.0 <= recorded["rollout/relabel_rate"] <= 1.0
+    assert 0.0 <= recorded["rollout/subgoal_reached"] <= 1.0
+
+
+def test_progress_bar(tiny_kwargs):
+    pytest.importorskip("tqdm")
+    pytest.importorskip("rich")
+    HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs).learn(60, progress_bar=True)
+
+
+def test_seeded_runs_are_reproducible(tiny_kwargs):
+    a = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs).learn(150)
+    b = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs).learn(150)
+    np.testing.assert_array_equal(a.manager_buffer.goals, b.manager_buffer.goals)
+    for p, q in zip(a.policy.parameters(), b.policy.parameters()):
+        assert th.equal(p, q)
+
+
+# ---------------------------------------------------------------------- bad input, named at construction
+@pytest.mark.parametrize(
+    "kwargs, error, words",
+    [
+        ({"goal_dims": []}, ValueError, "goal_dims"),
+        ({"goal_dims": [0, 6]}, ValueError, "goal_dims"),
+        ({"goal_dims": [0, 1], "goal_range": [1.0]}, ValueError, "goal_range"),
+        ({"goal_dims": [0, 1], "goal_range": [1.0, -2.0]}, ValueError, "goal_range"),
+        ({"goal_dims": [0, 1], "goal_range": [1.0, float("nan")]}, ValueError, "goal_range"),
+        ({"goal_dims": [0, 1], "goal_range": float("inf")}, ValueError, "goal_range"),
+        ({"manager_period": 0}, ValueError, "manager_period"),
+        ({"manager_period": 2.5}, TypeError, "manager_period"),
+        ({"manager_batch_size": 0}, ValueError, "manager_batch_size"),
+        ({"manager_gradient_steps": -2}, ValueError, "manager_gradient_steps"),
+        ({"manager_gamma": 1.5}, ValueError, "manager_gamma"),
+        ({"manager_ent_coef": "sometimes"}, ValueError, "manager_ent_coef"),
+        ({"ent_coef": -0.1}, ValueError, "ent_coef"),
+        ({"relabel_threshold": float("nan")}, ValueError, "relabel_threshold"),
+        ({"subgoal_tolerance": 0.0}, ValueError, "subgoal_tolerance"),
+        ({"policy_kwargs": {"goal_dims": [0]}}, ValueError, "goal_dims"),
+    ],
+)
+def test_bad_configuration_is_named(kwargs, error, words):
+    with pytest.raises(error, match=words):
+        HierarchicalSAC("MlpPolicy", ENV_ID, **kwargs)
+
+
+def test_non_box_spaces_are_refused():
+    import gymnasium as gym
+
+    class DictObs(gym.Env):
+        observation_space = spaces.Dict({"a": spaces.Box(-1, 1, shape=(2,))})
+        action_space = spaces.Box(-1, 1, shape=(2,))
+
+    class DiscreteAct(gym.Env):
+        observation_space = spaces.Box(-1, 1, shape=(2,))
+        action_space = spaces.Discrete(3)
+
+    with pytest.raises(TypeError, match="FlattenObservation"):
+        HierarchicalSAC("MlpPolicy", DictObs(), goal_dims=[0], goal_range=1.0)
+    with pytest.raises((TypeError, AssertionError), match="Box"):
+        HierarchicalSAC("MlpPolicy", DiscreteAct(), goal_dims=[0], goal_range=1.0)
+
+
+def test_auto_goal_dims_without_spec_is_explained():
+    import gymnasium as gym
+
+    with pytest.raises(ValueError, match="goal_spec"):
+        HierarchicalSAC("MlpPolicy", gym.make("Pendulum-v1"))
+    # explicit dims work on any Box env
+    HierarchicalSAC("MlpPolicy", gym.make("Pendulum-v1"), goal_dims=[0, 1], goal_range=0.5)
+
+
+def test_vec_normalize_is_refused_with_a_reason(tiny_kwargs):
+    env = VecNormalize(DummyVecEnv([PointMassEnv]))
+    model = HierarchicalSAC("MlpPolicy", env, **tiny_kwargs)
+    with pytest.raises(ValueError, match="VecNormalize"):
+        model.learn(10)
