@@ -83,21 +83,26 @@ def test_force_schedule_and_clearing(lift_env: PandaEnv) -> None:
 
 
 def test_force_survives_hard_resets() -> None:
+    # With hard_reset=True every reset builds a new MjSim: the push must act on (and be cleared in) the new one.
     env = PandaEnv("Lift", horizon=50, hard_reset=True)
-    wrapped = ForceDisturbance(env, 15.0, probability=1.0, duration=100)
-    moved = []
-    for episode in range(2):
+    wrapped = ForceDisturbance(env, 15.0, probability=1.0, duration=3, interval=100)
+    sims = []
+    for episode in range(3):
         wrapped.reset(seed=None if episode else 1)
         sim = env.sim
+        sims.append(sim)
+        hand = sim.model.body_name2id(HAND_BODY)
         start = _hand_pos(env)
-        for _ in range(5):
-            wrapped.step(ZERO_TORQUE)
+        for k in range(3):
+            _, _, _, _, info = wrapped.step(ZERO_TORQUE)
+            held = np.array(sim.data.xfrc_applied[hand, :3])
+            if k < 2:
+                np.testing.assert_array_equal(held, info["applied_force"])  # still pushing
+            else:
+                assert not held.any()  # push over: cleared in the *current* simulator
         assert env.sim is sim
-        moved.append(float(np.linalg.norm(_hand_pos(env) - start)))
-    first_sim = sim
-    wrapped.reset()
-    assert env.sim is not first_sim  # robosuite really rebuilt the MjSim...
-    assert all(m > 0.005 for m in moved), moved  # ...and the push still reached the new one
+        assert np.linalg.norm(_hand_pos(env) - start) > 0.005
+    assert len({id(s) for s in sims}) == 3  # robosuite really rebuilt the simulator every episode
     env.close()
 
 
