@@ -66,9 +66,10 @@ def test_observation_layout_matches_robosuite() -> None:
         idx = env.obs_indices(name)
         assert len(idx) == size
         np.testing.assert_allclose(obs[idx], raw[key], rtol=1e-6, atol=1e-6)
-    assert env.obs_indices("eef_pos", "cube_pos").tolist() == env.obs_indices("eef_pos").tolist() + env.obs_indices(
-        "cube_pos"
-    ).tolist()
+    assert (
+        env.obs_indices("eef_pos", "cube_pos").tolist()
+        == env.obs_indices("eef_pos").tolist() + env.obs_indices("cube_pos").tolist()
+    )
     # The eef block really is the grip site's world position.
     site = env.robosuite_env.robots[0].eef_site_id["right"]
     np.testing.assert_allclose(obs[env.obs_indices("eef_pos")], env.sim.data.site_xpos[site], atol=1e-6)
