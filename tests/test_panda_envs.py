@@ -267,3 +267,24 @@ def test_render_without_gl_backend_gives_clear_error() -> None:
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
     assert "UNCLEAR" not in out.stdout and "Traceback" not in out.stdout
     assert out.stdout.startswith(("CLEAR", "RENDERED")), out.stdout + out.stderr
+
+
+def test_hierarchical_sac_reads_the_goal_spec() -> None:
+    # The env's contract with the algorithm: goal_dims="auto" picks the env's GoalSpec, and training runs end to end.
+    from sb3_hier.hsac import HierarchicalSAC
+
+    env = gym.make("sb3_hier/PandaReach-v0", horizon=20)
+    model = HierarchicalSAC(
+        "MlpPolicy",
+        env,
+        policy_kwargs={"net_arch": [16, 16]},
+        learning_starts=20,
+        batch_size=8,
+        manager_batch_size=4,
+        buffer_size=500,
+        manager_buffer_size=100,
+        seed=0,
+    )
+    assert list(model.goal_dims) == env.unwrapped.obs_indices("eef_pos").tolist()
+    model.learn(40)
+    env.close()
