@@ -2,8 +2,10 @@
 
 For each task it measures, with the same pre-drawn random actions and the same underlying robosuite object:
 
-* ``raw``        – ``robosuite_env.step(a)`` of the robosuite env PandaEnv builds (the reference);
-* ``PandaEnv``   – ``PandaEnv.step(a)`` (adapter overhead = 1 − PandaEnv / raw; target ≤ 5 %);
+* ``raw``        – ``robosuite_env.step(a)`` of the robosuite env PandaEnv builds, robosuite as shipped (reference);
+* ``PandaEnv, stock controller`` – ``PandaEnv(cache_action_limits=False).step(a)``: the adapter alone
+  (adapter overhead = 1 − this / raw; target ≤ 5 %);
+* ``PandaEnv (default)`` – with the cached controller limits (``cache_action_limits=True``, bit-identical physics);
 * ``+force``     – ``ForceDisturbance(PandaEnv, 10 N)`` with its default schedule;
 * ``subproc×2``  – ``SubprocVecEnv`` with two PandaEnvs, total env steps/s over both;
 * ``mj_step``    – bare ``mujoco.mj_step`` on the task's compiled model, and that divided by the substeps per
@@ -45,16 +47,19 @@ def _rate(step: Callable[[np.ndarray], Any], actions: np.ndarray) -> float:
 
 def _env_rates(task: str, steps: int, repeats: int, **env_kwargs: Any) -> dict[str, float]:
     # horizon > steps: no episode ends inside a timed run, so no reset is timed.
-    env = PandaEnv(task, horizon=steps + 1, **env_kwargs)
-    forced = ForceDisturbance(env, 10.0)
-    acts = _actions(steps, env.action_space.shape[0])
-    rs = env.robosuite_env
-    runs: dict[str, list[float]] = {"raw": [], "PandaEnv": [], "+force": []}
+    stock = PandaEnv(task, horizon=steps + 1, cache_action_limits=False, **env_kwargs)  # robosuite as shipped
+    fast = PandaEnv(task, horizon=steps + 1, **env_kwargs)  # the default (cached controller limits)
+    forced = ForceDisturbance(fast, 10.0)
+    acts = _actions(steps, stock.action_space.shape[0])
+    rs = stock.robosuite_env
+    runs: dict[str, list[float]] = {"raw": [], "PandaEnv_stock": [], "PandaEnv": [], "+force": []}
     for r in range(repeats):
-        env.reset(seed=r)
+        stock.reset(seed=r)
         runs["raw"].append(_rate(lambda a: rs.step(a.astype(np.float64)), acts))
-        env.reset(seed=r)
-        runs["PandaEnv"].append(_rate(env.step, acts))
+        stock.reset(seed=r)
+        runs["PandaEnv_stock"].append(_rate(stock.step, acts))
+        fast.reset(seed=r)
+        runs["PandaEnv"].append(_rate(fast.step, acts))
         forced.reset(seed=r)
         runs["+force"].append(_rate(forced.step, acts))
     out = {k: statistics.median(v) for k, v in runs.items()}
@@ -72,7 +77,8 @@ def _env_rates(task: str, steps: int, repeats: int, **env_kwargs: Any) -> dict[s
     out["mj_step"] = statistics.median(mj)
     out["mj_ctrl"] = out["mj_step"] / n_substeps
     out["substeps"] = float(n_substeps)
-    env.close()
+    stock.close()
+    fast.close()
     return out
 
 
@@ -125,23 +131,25 @@ def main() -> None:
 
     print(f"steps/s, median of {args.repeats} runs x {args.steps} steps, JOINT_TORQUE, lite_physics, control 20 Hz\n")
     print(
-        "| task | raw robosuite | PandaEnv | overhead | + ForceDisturbance 10 N | SubprocVecEnv(2) total "
-        "| mj_step/s | mj_step / substeps |"
+        "| task | raw robosuite | PandaEnv, stock controller | adapter overhead | PandaEnv (default) | speed-up vs raw "
+        "| + ForceDisturbance 10 N | SubprocVecEnv(2) total | mj_step/s | mj_step / substeps |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for task in args.tasks:
         r = _env_rates(task, args.steps, args.repeats)
         sub = float("nan") if args.no_subproc else _subproc_rate(task, args.steps, args.repeats)
-        overhead = 100.0 * (1.0 - r["PandaEnv"] / r["raw"])
+        overhead = 100.0 * (1.0 - r["PandaEnv_stock"] / r["raw"])
+        speedup = 100.0 * (r["PandaEnv"] / r["raw"] - 1.0)
         print(
-            f"| {task} | {r['raw']:.1f} | {r['PandaEnv']:.1f} | {overhead:+.1f} % | {r['+force']:.1f} | {sub:.1f} "
-            f"| {r['mj_step']:.0f} | {r['mj_ctrl']:.0f} ({r['substeps']:.0f} substeps) |",
+            f"| {task} | {r['raw']:.1f} | {r['PandaEnv_stock']:.1f} | {overhead:+.1f} % | {r['PandaEnv']:.1f} "
+            f"| {speedup:+.1f} % | {r['+force']:.1f} | {sub:.1f} | {r['mj_step']:.0f} "
+            f"| {r['mj_ctrl']:.0f} ({r['substeps']:.0f} substeps) |",
             flush=True,
         )
 
     if args.flags:
         print("\nLift, PandaEnv steps/s per configuration (same protocol)\n")
-        print("| controller | lite_physics | raw robosuite | PandaEnv |")
+        print("| controller | lite_physics | raw robosuite | PandaEnv (default) |")
         print("|---|---|---|---|")
         for controller in ("JOINT_TORQUE", "OSC_POSE", "OSC_POSITION"):
             for lite in (True, False):

@@ -288,3 +288,21 @@ def test_hierarchical_sac_reads_the_goal_spec() -> None:
     assert list(model.goal_dims) == env.unwrapped.obs_indices("eef_pos").tolist()
     model.learn(40)
     env.close()
+
+
+@pytest.mark.parametrize("controller", ["JOINT_TORQUE", "OSC_POSE"])
+def test_cached_controller_limits_are_bit_identical(controller: str) -> None:
+    stock = PandaEnv("Lift", controller=controller, horizon=50, cache_action_limits=False)
+    fast = PandaEnv("Lift", controller=controller, horizon=50)
+    assert type(fast.robosuite_env.robots[0].composite_controller).__name__.endswith("CachedLimits")
+    assert not type(stock.robosuite_env.robots[0].composite_controller).__name__.endswith("CachedLimits")
+    for seed in (0, 1):
+        obs_a, rew_a = _rollout(stock, seed=seed, n_steps=12)
+        obs_b, rew_b = _rollout(fast, seed=seed, n_steps=12)
+        np.testing.assert_array_equal(obs_a, obs_b)
+        np.testing.assert_array_equal(rew_a, rew_b)
+    fast.reset()  # a soft reset also builds new controllers: they must be cached again
+    assert type(fast.robosuite_env.robots[0].composite_controller).__name__.endswith("CachedLimits")
+    np.testing.assert_array_equal(fast.robosuite_env.action_spec[0], stock.robosuite_env.action_spec[0])
+    stock.close()
+    fast.close()
