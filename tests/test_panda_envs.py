@@ -306,3 +306,27 @@ def test_cached_controller_limits_are_bit_identical(controller: str) -> None:
     np.testing.assert_array_equal(fast.robosuite_env.action_spec[0], stock.robosuite_env.action_spec[0])
     stock.close()
     fast.close()
+
+
+def _reach_env() -> gym.Env:
+    return gym.make("sb3_hier/PandaReach-v0", horizon=3)
+
+
+def test_subproc_vec_env_goal_spec_and_time_limit() -> None:
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    vec = SubprocVecEnv([_reach_env, _reach_env])
+    try:
+        spec = find_goal_spec(vec)
+        assert spec is not None and list(spec.dims) == [21, 22, 23]
+        vec.seed(0)
+        obs = vec.reset()
+        assert obs.shape == (2, 38) and obs.dtype == np.float32
+        assert not np.array_equal(obs[0], obs[1])  # SB3 seeds the workers with seed + rank
+        for _ in range(3):
+            obs, _, dones, infos = vec.step(np.zeros((2, 8), dtype=np.float32))
+        assert dones.all()
+        for info in infos:  # SB3's view of a horizon end: a truncation, with the true last observation
+            assert info["TimeLimit.truncated"] is True and "terminal_observation" in info and "is_success" in info
+    finally:
+        vec.close()
