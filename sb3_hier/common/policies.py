@@ -21,6 +21,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
+from sb3_hier.common.critics import FusedCriticSACPolicy
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.updates import EntropyCoefficient
 
@@ -62,9 +63,15 @@ class HierarchicalPolicy(BasePolicy):
     :param worker_ent_coef: the worker's entropy coefficient (ignored by deterministic workers).
     :param manager_target_entropy: target entropy of a learned manager α (``"auto"`` = −goal_dim).
     :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
+    :param fused_critics: evaluate each level's twin critics as one batched ensemble
+        (:class:`~sb3_hier.common.critics.EnsembleCritic`: same function, fewer matmuls); ``False`` uses SB3's
+        ``ContinuousCritic`` as is.
+    :param fused_optimizers: use torch's fused Adam kernel (same update rule as SB3's default Adam, one kernel for all
+        parameters); ignored where ``optimizer_kwargs`` is given in ``manager_kwargs``/``worker_kwargs``.
     """
 
     worker_policy_class: type[BasePolicy] = SACPolicy
+    fused_worker_policy_class: type[BasePolicy] = FusedCriticSACPolicy
     manager: SACPolicy
     worker: Any  # SACPolicy or TD3Policy, per subclass
     manager_ent_coef: EntropyCoefficient
@@ -89,6 +96,8 @@ class HierarchicalPolicy(BasePolicy):
         worker_ent_coef: float | str = 0.2,
         manager_target_entropy: float | str = "auto",
         worker_target_entropy: float | str = "auto",
+        fused_critics: bool = True,
+        fused_optimizers: bool = True,
     ) -> None:
         assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
         super().__init__(observation_space, action_space, squash_output=True)
@@ -104,6 +113,9 @@ class HierarchicalPolicy(BasePolicy):
         self.worker_ent_coef_init = worker_ent_coef
         self.manager_target_entropy = manager_target_entropy
         self.worker_target_entropy = worker_target_entropy
+        self.fused_critics = fused_critics
+        self.fused_optimizers = fused_optimizers
+        self._training_mode: bool | None = None
 
         #: the manager's action space: a relative change of the goal dims, within ±goal_range
         self.goal_space = spaces.Box(-self.goal_range, self.goal_range, dtype=np.float32)
@@ -150,13 +162,19 @@ class HierarchicalPolicy(BasePolicy):
             worker_ent_coef=self.worker_ent_coef_init,
             manager_target_entropy=self.manager_target_entropy,
             worker_target_entropy=self.worker_target_entropy,
+            fused_critics=self.fused_critics,
+            fused_optimizers=self.fused_optimizers,
         )
         return data
 
     def set_training_mode(self, mode: bool) -> None:
+        # SB3 switches modes twice per env step; walking every submodule each time costs ~1 ms, so skip no-op switches
+        if self._training_mode is mode:
+            return
         self.manager.set_training_mode(mode)
         self.worker.set_training_mode(mode)
         self.training = mode
+        self._training_mode = mode
 
     # ------------------------------------------------------------------ the two levels
     def manager_goal(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:

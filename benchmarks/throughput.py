@@ -1,0 +1,114 @@
+"""Training throughput: env steps/s during ``learn()`` of HierarchicalSAC vs SB3 SAC, measured side by side.
+
+Both algorithms get the same env, network sizes, batch size and gradient steps (one worker step per env step, as
+SB3 SAC); each repeat times ``learn()`` after a warm-up that fills the buffers past ``learning_starts``. Prints a
+table of medians over the repeats and the HSAC/SAC wall-time-per-step ratio, and writes JSON with ``--out``.
+
+    python benchmarks/throughput.py                       # point-mass env, 256x256, 3 repeats
+    python benchmarks/throughput.py --env Pendulum-v1 --steps 1000 --repeats 5 --out docs/results/throughput.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import torch as th
+from stable_baselines3 import SAC
+
+import sb3_hier  # noqa: F401  (registers env ids)
+from sb3_hier import HierarchicalSAC
+
+
+def _goal_kwargs(env_id: str) -> dict[str, Any]:
+    env = gym.make(env_id)
+    if getattr(env.unwrapped, "goal_spec", None) is not None:
+        return {}
+    # an env without a goal spec (e.g. Pendulum): sub-goals on every observation dim
+    n = env.observation_space.shape[0]
+    return {"goal_dims": list(range(n)), "goal_range": 1.0}
+
+
+def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
+    common = dict(
+        learning_starts=args.learning_starts,
+        batch_size=args.batch_size,
+        train_freq=1,
+        gradient_steps=1,
+        policy_kwargs={"net_arch": args.net_arch},
+        seed=seed,
+        verbose=0,
+    )
+    if algo == "sac":
+        return SAC("MlpPolicy", env_id, ent_coef=0.2, **common)
+    return HierarchicalSAC("MlpPolicy", env_id, **_goal_kwargs(env_id), **common)
+
+
+def time_learn(algo: str, env_id: str, args: argparse.Namespace, seed: int) -> float:
+    model = make_model(algo, env_id, args, seed)
+    model.learn(args.learning_starts + args.warmup)  # buffers past learning_starts, first updates done
+    start = time.perf_counter()
+    model.learn(args.steps, reset_num_timesteps=False)
+    elapsed = time.perf_counter() - start
+    return args.steps / elapsed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="sb3_hier/PointMass-v0")
+    parser.add_argument("--steps", type=int, default=1000, help="timed env steps per run")
+    parser.add_argument("--warmup", type=int, default=200, help="untimed training steps before timing")
+    parser.add_argument("--learning-starts", type=int, default=300)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
+    parser.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
+    parser.add_argument("--algos", nargs="+", default=["sac", "hsac"], choices=["sac", "hsac"])
+    parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
+    args = parser.parse_args()
+    if args.threads:
+        th.set_num_threads(args.threads)
+
+    results: dict[str, list[float]] = {algo: [] for algo in args.algos}
+    for repeat in range(args.repeats):
+        # interleave the algorithms so slow drifts of the machine hit both alike
+        for algo in args.algos:
+            sps = time_learn(algo, args.env, args, seed=repeat)
+            results[algo].append(sps)
+            print(f"repeat {repeat}  {algo:5s} {sps:7.1f} steps/s", flush=True)
+
+    medians = {algo: statistics.median(v) for algo, v in results.items()}
+    print(f"\nenv={args.env} net={args.net_arch} batch={args.batch_size} torch_threads={th.get_num_threads()}")
+    print(f"{'algo':6s} {'median steps/s':>15s} {'ms/step':>8s}  repeats")
+    for algo, v in results.items():
+        print(f"{algo:6s} {medians[algo]:15.1f} {1000 / medians[algo]:8.2f}  {', '.join(f'{x:.1f}' for x in v)}")
+    if "sac" in medians and "hsac" in medians:
+        ratio = medians["sac"] / medians["hsac"]
+        print(f"HSAC wall time per step = {ratio:.2f} x SAC's")
+    if args.out:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        payload = {
+            "env": args.env,
+            "net_arch": args.net_arch,
+            "batch_size": args.batch_size,
+            "steps": args.steps,
+            "repeats": args.repeats,
+            "torch_threads": th.get_num_threads(),
+            "steps_per_s": results,
+            "median_steps_per_s": medians,
+            "commit": commit,
+            "machine": platform.processor() or platform.machine(),
+        }
+        args.out.write_text(json.dumps(payload, indent=2))
+
+
+if __name__ == "__main__":
+    main()
