@@ -101,6 +101,7 @@ class EnsembleCritic(BaseModel):
         :param features_dim: its features size.
         :param activation_fn: its activation.
         """
+        assert isinstance(critic.action_space, spaces.Box)
         ensemble = cls(
             critic.observation_space,
             critic.action_space,
@@ -113,7 +114,7 @@ class EnsembleCritic(BaseModel):
         )
         with th.no_grad():
             for i in range(len(ensemble.weights)):
-                linears = [[m for m in q if isinstance(m, nn.Linear)][i] for q in critic.q_networks]
+                linears = [[m for m in q.modules() if isinstance(m, nn.Linear)][i] for q in critic.q_networks]
                 ensemble.weights[i].copy_(th.stack([lin.weight.T for lin in linears]))
                 ensemble.biases[i].copy_(th.stack([lin.bias[None, :] for lin in linears]))
         return ensemble
