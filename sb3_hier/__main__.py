@@ -12,44 +12,14 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 DEFAULT_ENV = "sb3_hier/PandaReach-v0"
-
-
-def evaluate_success(model, env_id: str, n_episodes: int, seed: int, deterministic: bool = True) -> dict[str, float]:
-    """Success rate and mean return of ``model`` over ``n_episodes`` fresh episodes, goals carried in ``state``.
-
-    :param model: a trained HierarchicalSAC / HierarchicalDDPG.
-    :param env_id: registered env id.
-    :param n_episodes: episodes to run.
-    :param seed: seed of the first episode (episode k uses seed + k).
-    :param deterministic: deterministic actions at both levels.
-    """
-    import gymnasium as gym
-
-    env = gym.make(env_id)
-    successes, returns = [], []
-    for k in range(n_episodes):
-        obs, info = env.reset(seed=seed + k)
-        state, start, done, total, success = None, np.array([True]), False, 0.0, False
-        while not done:
-            action, state = model.predict(obs, state=state, episode_start=start, deterministic=deterministic)
-            obs, reward, terminated, truncated, info = env.step(action)
-            start = np.array([False])
-            total += float(reward)
-            success = success or bool(info.get("is_success", False))
-            done = terminated or truncated
-        successes.append(success)
-        returns.append(total)
-    env.close()
-    return {"success_rate": float(np.mean(successes)), "mean_return": float(np.mean(returns)), "episodes": n_episodes}
 
 
 def quickstart(args: argparse.Namespace) -> int:
     import torch as th
 
     from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+    from sb3_hier.common.evaluation import evaluate_success
 
     if args.threads:
         th.set_num_threads(args.threads)

@@ -1,0 +1,58 @@
+"""Success-rate evaluation that works for hierarchical and flat SB3 models alike."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+
+def evaluate_success(
+    model: Any,
+    env: str | gym.Env,
+    n_episodes: int = 20,
+    seed: int = 10_000,
+    deterministic: bool = True,
+) -> dict[str, float]:
+    """Success rate and mean return of ``model`` over ``n_episodes`` seeded episodes.
+
+    Uses ``predict(obs, state, episode_start, deterministic)``, so a hierarchical model's goals live in ``state``
+    (fresh at each episode start) and a flat model simply ignores it. An episode counts as a success when
+    ``info["is_success"]`` was true at any step.
+
+    :param model: an SB3 (or sb3_hier) model.
+    :param env: a registered env id or an env instance (not closed when given as an instance).
+    :param n_episodes: episodes to run.
+    :param seed: seed of the first episode; episode k uses ``seed + k`` (the same episodes for every model).
+    :param deterministic: deterministic actions.
+    :return: ``success_rate``, ``mean_return``, ``mean_length`` and ``episodes``.
+    """
+    own_env = isinstance(env, str)
+    eval_env = gym.make(env) if isinstance(env, str) else env
+    successes, returns, lengths = [], [], []
+    try:
+        for k in range(n_episodes):
+            obs, _ = eval_env.reset(seed=seed + k)
+            state, start = None, np.array([True])
+            done, total, success, steps = False, 0.0, False, 0
+            while not done:
+                action, state = model.predict(obs, state=state, episode_start=start, deterministic=deterministic)
+                obs, reward, terminated, truncated, info = eval_env.step(action)
+                start = np.array([False])
+                total += float(reward)
+                steps += 1
+                success = success or bool(info.get("is_success", False))
+                done = terminated or truncated
+            successes.append(success)
+            returns.append(total)
+            lengths.append(steps)
+    finally:
+        if own_env:
+            eval_env.close()
+    return {
+        "success_rate": float(np.mean(successes)),
+        "mean_return": float(np.mean(returns)),
+        "mean_length": float(np.mean(lengths)),
+        "episodes": n_episodes,
+    }
