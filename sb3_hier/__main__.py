@@ -1,7 +1,9 @@
 """Command line of sb3_hier: ``sb3-hier <command>`` or ``python -m sb3_hier <command>``.
 
 ``quickstart`` is the main job on a small embedded default: train HierarchicalSAC briefly on Panda Reach
-(or any registered env), evaluate it, save the zip, and print where everything went.
+(or any registered env), evaluate it, save the zip, and print where everything went. The experiment verbs
+``train``, ``evaluate``, ``robustness``, ``plot``, ``sweep`` and ``package`` live in :mod:`sb3_hier.experiments`
+(see docs/experiments.md).
 """
 
 from __future__ import annotations
@@ -62,12 +64,24 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--verbose", type=int, default=0)
     q.add_argument("--progress-bar", action="store_true")
     q.set_defaults(func=quickstart)
+
+    from sb3_hier.experiments.cli import add_commands
+
+    add_commands(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "quickstart":
+        return int(args.func(args))
+    from sb3_hier.experiments.cli import USER_ERRORS
+
+    try:
+        return int(args.func(args))
+    except USER_ERRORS as e:
+        parser.exit(2, f"sb3-hier {args.command}: error: {e}\n")
 
 
 if __name__ == "__main__":

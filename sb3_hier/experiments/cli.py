@@ -1,0 +1,225 @@
+"""Argument parsers of the experiment verbs (``train``, ``evaluate``, ``robustness``, ``plot``, ``sweep``,
+``package``), added to ``sb3-hier``'s parser by :func:`add_commands`. Each handler calls the module's Python function.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from typing import Any
+
+from sb3_hier.experiments.config import ALGOS, ConfigError, parse_value
+
+
+def _kv(items: list[str] | None, flag: str) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ConfigError(f"{flag} {item!r}: expected key=value")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def _threads(args: argparse.Namespace) -> None:
+    import torch as th
+
+    if getattr(args, "threads", 0):
+        th.set_num_threads(args.threads)
+
+
+def _add_train_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--timesteps", type=int, default=None, help="env steps (default: the config's n_timesteps)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: the config's n_envs)")
+    p.add_argument("--hparam", action="append", default=[], metavar="KEY=VALUE",
+                   help="hyperparameter override (Python literal), repeatable, e.g. --hparam learning_rate=1e-4")  # fmt: skip
+    p.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="env kwarg, repeatable")
+    p.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations (<=0: final only)")
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--eval-seed", type=int, default=10_000)
+    p.add_argument("--checkpoint", action=argparse.BooleanOptionalAction, default=True,
+                   help="write checkpoint/ (model + replay buffers) at each evaluation")  # fmt: skip
+    p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
+                   help="continue from OUT/checkpoint; skip a finished run")  # fmt: skip
+    p.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True)
+    p.add_argument("--verbose", type=int, default=0)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (0: torch's default)")
+    p.add_argument("--vec-env", default="dummy", choices=["dummy", "subproc"])
+    p.add_argument("--device", default="auto")
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.train import train
+
+    res = train(
+        args.algo,
+        args.env,
+        args.out,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        n_envs=args.n_envs,
+        config=args.config,
+        hparams=args.hparam,
+        env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
+        eval_freq=args.eval_freq,
+        eval_episodes=args.eval_episodes,
+        eval_seed=args.eval_seed,
+        checkpoint=args.checkpoint,
+        resume=args.resume,
+        progress_bar=args.progress_bar,
+        verbose=args.verbose,
+        threads=args.threads or None,
+        vec_env=args.vec_env,
+        device=args.device,
+        command=shlex.join(["sb3-hier", *sys.argv[1:]]) if sys.argv[1:2] == ["train"] else None,
+    )
+    if res.skipped:
+        print(f"{args.out}: already finished ({args.timesteps or 'config'} steps); nothing to do (--no-resume retrains)")
+    print(json.dumps({"out": str(res.out), "final_eval": res.final}, indent=2))
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.evaluate import RESULT_COLUMNS, evaluate, format_rows, write_rows
+
+    _threads(args)
+    rows = evaluate(
+        args.path,
+        env=args.env,
+        algo=args.algo,
+        episodes=args.episodes,
+        forces=args.force,
+        noise=args.noise,
+        friction=args.friction,
+        deterministic=not args.stochastic,
+        seed=args.seed,
+        env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
+    )
+    print(format_rows(rows))
+    if args.out:
+        print(f"written {write_rows(rows, args.out, RESULT_COLUMNS)}")
+    return 0
+
+
+def cmd_robustness(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.robustness import robustness
+
+    _threads(args)
+    res = robustness(args.runs, args.out, args.force, args.episodes, args.seed, not args.stochastic,
+                     _kv(args.env_kwarg, "--env-kwarg"), verbose=True)  # fmt: skip
+    print(res["markdown"])
+    print("written " + ", ".join(map(str, res["files"])))
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.plot import plot
+
+    files = plot(args.runs, args.out, args.robustness, args.title)
+    print("written " + ", ".join(map(str, files)))
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.sweep import sweep
+
+    extra = {"eval_freq": args.eval_freq, "eval_episodes": args.eval_episodes}
+    if args.n_envs is not None:
+        extra["n_envs"] = args.n_envs
+    rows = sweep(args.algos, args.envs, args.seeds, args.out, args.timesteps, args.jobs, args.config_dir, args.hparam,
+                 args.env_kwarg, extra)  # fmt: skip
+    failed = [r for r in rows if r["status"].startswith("failed")]
+    print(f"{len(rows)} runs: {sum(r['status'] == 'skipped' for r in rows)} skipped, "
+          f"{sum(r['status'] == 'finished' for r in rows)} trained, {len(failed)} failed")  # fmt: skip
+    for r in failed:
+        print(f"  {r['algo']} {r['env']} seed {r['seed']}: {r['status']}")
+    return 1 if failed else 0
+
+
+def cmd_package(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.package import package
+
+    _threads(args)
+    res = package(args.run_dir, args.out, args.force, args.episodes, args.seed, args.video, args.repo_id)
+    print(json.dumps(res["results"]["per_force"], indent=2))
+    print(f"written {args.out}: " + ", ".join(p.name for p in res["files"]))
+    print(f"upload (needs network and `hf auth login`): hf upload {args.repo_id or '<user>/<repo>'} {args.out} .")
+    return 0
+
+
+def add_commands(sub: Any) -> None:
+    """Add the experiment verbs to an ``argparse`` subparsers object."""
+    algos = sorted(ALGOS)
+    t = sub.add_parser("train", help="train one algorithm on one env and seed into a run folder")
+    t.add_argument("--algo", required=True, help=f"one of {', '.join(algos)}")
+    t.add_argument("--env", required=True, help="registered env id, e.g. sb3_hier/PandaReach-v0")
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--config", default=None, help="rl-zoo3-format yml (default zoo_configs/<algo>.yml)")
+    t.add_argument("--out", required=True, help="run folder")
+    _add_train_options(t)
+    t.set_defaults(func=cmd_train)
+
+    e = sub.add_parser("evaluate", help="success rate and return of a checkpoint, optionally under perturbation")
+    e.add_argument("path", help="run folder or model zip")
+    e.add_argument("--algo", default=None, help=f"needed for a zip outside a run folder: {', '.join(algos)}")
+    e.add_argument("--env", default=None, help="env id (default: the run's)")
+    e.add_argument("--episodes", type=int, default=10)
+    e.add_argument("--force", type=float, nargs="+", default=[0.0], help="force magnitudes in N, e.g. 0 5 10 15")
+    e.add_argument("--noise", type=float, default=0.0, help="sensor-noise std on every observation entry")
+    e.add_argument("--friction", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"), help="friction scale range")
+    e.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic ones")
+    e.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
+    e.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
+    e.add_argument("--out", default=None, help="write the rows (.csv or .json)")
+    e.add_argument("--threads", type=int, default=1)
+    e.set_defaults(func=cmd_evaluate)
+
+    r = sub.add_parser("robustness", help="Table 2: success %% per algorithm and force, mean and 95%% CI over seeds")
+    r.add_argument("runs", nargs="+", help="run folders or sweep roots")
+    r.add_argument("--out", required=True, help="folder for robustness.csv / robustness.md / robustness_runs.csv")
+    r.add_argument("--force", type=float, nargs="+", default=[0.0, 5.0, 10.0, 15.0])
+    r.add_argument("--episodes", type=int, default=10)
+    r.add_argument("--seed", type=int, default=10_000)
+    r.add_argument("--stochastic", action="store_true")
+    r.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
+    r.add_argument("--threads", type=int, default=1)
+    r.set_defaults(func=cmd_robustness)
+
+    p = sub.add_parser("plot", help="learning curves (mean ± 95%% CI over seeds) and the robustness chart, PNG")
+    p.add_argument("runs", nargs="*", help="run folders or sweep roots")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--robustness", default=None, help="robustness.csv to chart")
+    p.add_argument("--title", default=None)
+    p.set_defaults(func=cmd_plot)
+
+    s = sub.add_parser("sweep", help="algorithms × seeds × envs, sequential or --jobs N, skips finished runs")
+    s.add_argument("--algos", nargs="+", required=True, help=f"of {', '.join(algos)}")
+    s.add_argument("--envs", nargs="+", required=True)
+    s.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    s.add_argument("--out", required=True, help="sweep root: OUT/<algo>/<env>_<seed>/")
+    s.add_argument("--timesteps", type=int, default=None)
+    s.add_argument("--jobs", type=int, default=1, help="parallel training processes")
+    s.add_argument("--config-dir", default=None, help="folder with <algo>.yml (default zoo_configs/)")
+    s.add_argument("--hparam", action="append", default=[], metavar="[ALGO:]KEY=VALUE")
+    s.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
+    s.add_argument("--eval-freq", type=int, default=10_000)
+    s.add_argument("--eval-episodes", type=int, default=10)
+    s.add_argument("--n-envs", type=int, default=None)
+    s.set_defaults(func=cmd_sweep)
+
+    k = sub.add_parser("package", help="a run folder as an offline Hugging Face Hub model folder")
+    k.add_argument("run_dir")
+    k.add_argument("--out", required=True)
+    k.add_argument("--force", type=float, nargs="+", default=None, help="force levels (default 0 5 10 15 on Panda)")
+    k.add_argument("--episodes", type=int, default=10)
+    k.add_argument("--seed", type=int, default=10_000)
+    k.add_argument("--video", action="store_true", help="also render replay.mp4 (needs an offscreen renderer)")
+    k.add_argument("--repo-id", default=None, help="Hub repo named in the card, e.g. user/hsac-PandaReach")
+    k.add_argument("--threads", type=int, default=1)
+    k.set_defaults(func=cmd_package)
+
+
+#: the verbs whose errors are user errors (printed as one line, exit code 2)
+USER_ERRORS = (ConfigError, FileNotFoundError, ValueError)

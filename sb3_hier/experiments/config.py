@@ -1,0 +1,243 @@
+"""Algorithms, env ids and hyperparameter files of the experiment tools (rl-zoo3's yml format).
+
+A ``zoo_configs/<algo>.yml`` file maps env ids (plus ``default``) to hyperparameters exactly as rl-zoo3 reads them:
+constructor arguments of the algorithm plus rl-zoo3's own keys (``n_timesteps``, ``policy``, ``n_envs``,
+``env_kwargs``, ``monitor_kwargs``, ``noise_type``/``noise_std``, ``normalize``). String values of
+``policy_kwargs``/``monitor_kwargs`` are Python expressions such as ``"dict(net_arch=[256, 256])"``; here they are
+evaluated with no builtins except ``dict``/``list``/``tuple`` and the ``nn``/``th`` modules.
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from stable_baselines3 import DDPG, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+from sb3_hier.envs import ENV_SPECS
+
+#: algorithm name on the command line -> class. The flat baselines are SB3's own SAC and DDPG.
+ALGOS: dict[str, type[BaseAlgorithm]] = {
+    "hsac": HierarchicalSAC,
+    "hddpg": HierarchicalDDPG,
+    "sac": SAC,
+    "ddpg": DDPG,
+}
+
+#: keys of an rl-zoo3 hyperparameter entry that are not constructor arguments (consumed by the run machinery).
+ZOO_KEYS = frozenset(
+    {"n_timesteps", "policy", "n_envs", "env_kwargs", "monitor_kwargs", "noise_type", "noise_std", "normalize"}
+)
+
+#: constructor arguments the run machinery sets itself (never from a config).
+RESERVED_KEYS = frozenset({"env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"})
+
+DEFAULT_CONFIG_DIR = Path(__file__).resolve().parents[2] / "zoo_configs"
+
+
+class ConfigError(ValueError):
+    """A bad algorithm, env id, config file or hyperparameter; the message lists the valid choices."""
+
+
+def _listing(values: Iterable[str]) -> str:
+    return ", ".join(sorted(values))
+
+
+def check_algo(algo: str) -> type[BaseAlgorithm]:
+    """Return the class of ``algo``.
+
+    :param algo: one of :data:`ALGOS`.
+    :raises ConfigError: on an unknown name, listing the valid ones.
+    """
+    if algo not in ALGOS:
+        raise ConfigError(f"--algo {algo!r}: unknown algorithm; valid: {_listing(ALGOS)}")
+    return ALGOS[algo]
+
+
+def registered_env_ids() -> list[str]:
+    """The env ids registered by sb3_hier (``sb3_hier/...``)."""
+    return sorted(ENV_SPECS)
+
+
+def check_env_id(env_id: str) -> str:
+    """Check that ``env_id`` is registered with gymnasium.
+
+    :param env_id: a gymnasium id, e.g. ``sb3_hier/PandaReach-v0``.
+    :raises ConfigError: when it is not registered, listing sb3_hier's ids.
+    """
+    from gymnasium.envs.registration import registry
+
+    if env_id not in registry:
+        raise ConfigError(f"--env {env_id!r}: not a registered env id; sb3_hier's ids: {_listing(registered_env_ids())}")
+    return env_id
+
+
+def constructor_keys(cls: type[BaseAlgorithm]) -> set[str]:
+    """Keyword arguments accepted by ``cls`` (following ``**kwargs`` up the class hierarchy)."""
+    keys: set[str] = set()
+    for klass in cls.__mro__:
+        init = klass.__dict__.get("__init__")
+        if init is None:
+            continue
+        params = inspect.signature(init).parameters
+        keys.update(n for n, p in params.items() if p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL) and n != "self")
+        if not any(p.kind == p.VAR_KEYWORD for p in params.values()):
+            break
+    return keys
+
+
+def valid_keys(algo: str) -> set[str]:
+    """Hyperparameter keys a config or ``--hparam`` may set for ``algo``."""
+    keys = (constructor_keys(check_algo(algo)) | ZOO_KEYS) - RESERVED_KEYS
+    return keys - {"noise_type", "noise_std"} if algo in ("hsac", "hddpg") else keys
+
+
+def config_file(algo: str, config: str | Path | None = None) -> Path:
+    """The hyperparameter file: ``config`` if given, else ``zoo_configs/<algo>.yml`` of this checkout.
+
+    :param algo: algorithm name.
+    :param config: path of a yml file, or None.
+    :raises ConfigError: when the file does not exist.
+    """
+    path = Path(config) if config is not None else DEFAULT_CONFIG_DIR / f"{algo}.yml"
+    if not path.is_file():
+        raise ConfigError(f"--config {str(path)!r}: no such file")
+    return path
+
+
+def load_config(algo: str, env_id: str, config: str | Path | None = None) -> dict[str, Any]:
+    """The hyperparameters of ``algo`` on ``env_id`` from an rl-zoo3-format file (the env's entry, else ``default``).
+
+    :param algo: algorithm name.
+    :param env_id: env id (the key looked up in the file).
+    :param config: the file (default ``zoo_configs/<algo>.yml``); ``.yml``/``.yaml`` or a ``.py`` defining ``hyperparams``.
+    :return: a copy of the entry (raw values, strings not yet evaluated).
+    :raises ConfigError: on a missing entry or an unknown key.
+    """
+    path = config_file(algo, config)
+    if path.suffix == ".py":
+        scope: dict[str, Any] = {}
+        exec(compile(path.read_text(), str(path), "exec"), scope)
+        table = scope.get("hyperparams")
+    else:
+        table = yaml.safe_load(path.read_text())
+    if not isinstance(table, Mapping):
+        raise ConfigError(f"--config {str(path)!r}: expected a mapping env id -> hyperparameters")
+    if env_id in table:
+        entry = table[env_id]
+    elif "default" in table:
+        entry = table["default"]
+    else:
+        raise ConfigError(f"--config {str(path)!r}: no entry for {env_id!r} and no 'default'; entries: {_listing(table)}")
+    entry = dict(entry or {})
+    check_keys(algo, entry, source=f"--config {str(path)!r} [{env_id if env_id in table else 'default'}]")
+    return entry
+
+
+def check_keys(algo: str, hyperparams: Mapping[str, Any], source: str) -> None:
+    """Raise when ``hyperparams`` holds a key ``algo`` does not take.
+
+    :param algo: algorithm name.
+    :param hyperparams: the keys to check.
+    :param source: where they came from, for the message.
+    :raises ConfigError: naming the key and listing the valid ones.
+    """
+    valid = valid_keys(algo)
+    for key in hyperparams:
+        if key not in valid:
+            raise ConfigError(f"{source}: unknown hyperparameter {key!r} for --algo {algo}; valid: {_listing(valid)}")
+
+
+def parse_value(text: str) -> Any:
+    """A ``--hparam`` value: a Python literal (``1e-4``, ``[64, 64]``, ``None``, ``'auto'``) or else the bare string."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
+def parse_overrides(items: Iterable[str], algo: str) -> dict[str, Any]:
+    """Parse ``key=value`` strings (``--hparam``) with :func:`parse_value`.
+
+    :param items: the strings.
+    :param algo: algorithm name (keys are checked against it).
+    :raises ConfigError: on a malformed item or an unknown key.
+    """
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ConfigError(f"--hparam {item!r}: expected key=value, e.g. learning_rate=1e-4")
+        out[key] = parse_value(value.strip())
+    check_keys(algo, out, source="--hparam")
+    return out
+
+
+def _evaluate_expression(key: str, value: Any) -> Any:
+    """Evaluate an rl-zoo3 string expression (``"dict(net_arch=[256, 256])"``) with a minimal namespace."""
+    if not isinstance(value, str):
+        return value
+    import torch as th
+    from torch import nn
+
+    try:
+        tree = ast.parse(value, mode="eval")
+    except SyntaxError as e:
+        raise ConfigError(f"{key}={value!r}: not a Python expression ({e.msg})") from e
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_"):
+            raise ConfigError(f"{key}={value!r}: private attributes are not allowed")
+    namespace = {"__builtins__": {}, "dict": dict, "list": list, "tuple": tuple, "nn": nn, "th": th, "torch": th}
+    try:
+        return eval(compile(tree, "<config>", "eval"), namespace)
+    except Exception as e:
+        raise ConfigError(f"{key}={value!r}: cannot evaluate ({type(e).__name__}: {e})") from e
+
+
+def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Split a config entry into constructor kwargs and run settings, turning strings into objects.
+
+    :param algo: algorithm name.
+    :param hyperparams: config entry with overrides applied.
+    :param action_dim: the env's action size (needed for ``noise_type``).
+    :return: ``(model_kwargs, run_settings)``; run settings hold ``n_timesteps``, ``n_envs``, ``env_kwargs``,
+        ``monitor_kwargs``, ``policy``.
+    :raises ConfigError: on a bad value.
+    """
+    hp = dict(hyperparams)
+    check_keys(algo, hp, source="config")
+    run: dict[str, Any] = {
+        "n_timesteps": hp.pop("n_timesteps", None),
+        "n_envs": int(hp.pop("n_envs", 1)),
+        "env_kwargs": dict(_evaluate_expression("env_kwargs", hp.pop("env_kwargs", None)) or {}),
+        "monitor_kwargs": dict(_evaluate_expression("monitor_kwargs", hp.pop("monitor_kwargs", None)) or {}),
+        "policy": hp.pop("policy", "MlpPolicy"),
+    }
+    if hp.pop("normalize", False):
+        raise ConfigError("normalize: VecNormalize is not supported by the experiment tools (sub-goals are raw obs changes)")
+    for key in ("policy_kwargs", "replay_buffer_kwargs"):
+        if key in hp:
+            hp[key] = _evaluate_expression(key, hp[key])
+    if isinstance(hp.get("train_freq"), list):
+        hp["train_freq"] = tuple(hp["train_freq"])
+    noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", None)
+    if noise_type is not None:
+        if algo.startswith("h"):
+            raise ConfigError(f"noise_type={noise_type!r}: not for --algo {algo}; use action_noise_std")
+        if action_dim is None:
+            raise ConfigError("noise_type needs the env's action size")
+        std = float(0.1 if noise_std is None else noise_std) * np.ones(action_dim)
+        noises = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+        if noise_type not in noises:
+            raise ConfigError(f"noise_type={noise_type!r}: valid: {_listing(noises)}")
+        hp["action_noise"] = noises[noise_type](np.zeros(action_dim), std)
+    return hp, run

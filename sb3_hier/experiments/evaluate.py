@@ -1,0 +1,150 @@
+"""``sb3-hier evaluate``: success rate and return of a checkpoint, optionally under the seed's perturbations."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.experiments import config as cfg
+from sb3_hier.experiments.common import CONFIG_FILE, MODEL_FILE, RUN_FILE, make_env
+
+RESULT_COLUMNS = ["force", "noise", "friction", "deterministic", "success_rate", "mean_return", "mean_length", "episodes"]
+
+
+def run_info(path: str | Path) -> dict[str, Any]:
+    """``algo``, ``env``, ``seed``, ``env_kwargs`` and ``model`` path of a run folder, or of a zip inside one.
+
+    :param path: a run folder or a model zip.
+    :return: what is known (``algo``/``env`` are None for a bare zip).
+    :raises FileNotFoundError: when there is no model.
+    """
+    path = Path(path)
+    run_dir, model = (path, path / MODEL_FILE) if path.is_dir() else (path.parent, path)
+    if not model.is_file():
+        raise FileNotFoundError(f"{str(path)!r}: no model zip ({MODEL_FILE}) found")
+    info: dict[str, Any] = {"algo": None, "env": None, "seed": None, "env_kwargs": {}, "model": model, "run_dir": None}
+    if (run_dir / RUN_FILE).is_file():
+        run = json.loads((run_dir / RUN_FILE).read_text())
+        info.update(algo=run.get("algo"), env=run.get("env"), seed=run.get("seed"), run_dir=run_dir)
+        if (run_dir / CONFIG_FILE).is_file():
+            info["env_kwargs"] = dict(yaml.safe_load((run_dir / CONFIG_FILE).read_text()).get("env_kwargs") or {})
+    return info
+
+
+def load_model(path: str | Path, algo: str | None = None, device: str = "auto") -> tuple[BaseAlgorithm, dict[str, Any]]:
+    """Load the model of a run folder (or a zip; ``algo`` needed outside a run folder).
+
+    :param path: run folder or model zip.
+    :param algo: algorithm name (overrides the run's).
+    :param device: torch device.
+    :return: ``(model, run_info)``.
+    :raises ConfigError: when the algorithm is unknown or cannot be found out.
+    """
+    info = run_info(path)
+    name = algo or info["algo"]
+    if name is None:
+        raise cfg.ConfigError(f"{str(path)!r} is not in a run folder: pass --algo ({', '.join(sorted(cfg.ALGOS))})")
+    info["algo"] = name
+    return cfg.check_algo(name).load(info["model"], device=device), info
+
+
+def evaluate(
+    path: str | Path,
+    env: str | None = None,
+    algo: str | None = None,
+    episodes: int = 10,
+    forces: Sequence[float] = (0.0,),
+    noise: float = 0.0,
+    friction: Sequence[float] | None = None,
+    deterministic: bool = True,
+    seed: int = 10_000,
+    env_kwargs: dict[str, Any] | None = None,
+    force_kwargs: dict[str, Any] | None = None,
+    model: BaseAlgorithm | None = None,
+) -> list[dict[str, Any]]:
+    """Evaluate a checkpoint at every force level (same seeded episodes at each level).
+
+    :param path: run folder or model zip.
+    :param env: env id (default: the run's).
+    :param algo: algorithm (default: the run's).
+    :param episodes: episodes per force level.
+    :param forces: ForceDisturbance magnitudes in N (0 = unperturbed).
+    :param noise: SensorNoise std on all observation entries (0: none).
+    :param friction: FrictionRandomization ``(low, high)`` or None.
+    :param deterministic: deterministic actions (False: sample).
+    :param seed: seed of the first episode.
+    :param env_kwargs: env kwargs merged over the run's.
+    :param force_kwargs: extra ForceDisturbance kwargs.
+    :param model: an already loaded model (skips loading).
+    :return: one row per force level (``RESULT_COLUMNS``).
+    :raises ConfigError: on an unknown env id or algorithm, or when the env is unknown for a bare zip.
+    """
+    if episodes < 1:
+        raise cfg.ConfigError(f"--episodes {episodes}: must be >= 1")
+    if model is None:
+        model, info = load_model(path, algo)
+    else:
+        info = run_info(path)
+    env_id = env or info["env"]
+    if env_id is None:
+        ids = ", ".join(cfg.registered_env_ids())
+        raise cfg.ConfigError(f"{str(path)!r} is not in a run folder: pass --env (one of {ids})")
+    cfg.check_env_id(env_id)
+    kwargs = {**info["env_kwargs"], **(env_kwargs or {})}
+    rows = []
+    for force in forces:
+        e = make_env(env_id, kwargs, force=float(force), noise=noise, friction=friction, force_kwargs=force_kwargs)
+        try:
+            res = evaluate_success(model, e, episodes, seed=seed, deterministic=deterministic)
+        finally:
+            e.close()
+        rows.append(
+            {
+                "force": float(force),
+                "noise": float(noise),
+                "friction": "" if friction is None else f"{friction[0]}-{friction[1]}",
+                "deterministic": deterministic,
+                "success_rate": res["success_rate"],
+                "mean_return": res["mean_return"],
+                "mean_length": res["mean_length"],
+                "episodes": episodes,
+            }
+        )
+    return rows
+
+
+def write_rows(rows: list[dict[str, Any]], path: str | Path, columns: Sequence[str] | None = None) -> Path:
+    """Write rows as CSV (``.csv``) or JSON (anything else).
+
+    :param rows: dicts with the same keys.
+    :param path: output file.
+    :param columns: column order (default: the keys of the first row).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".csv":
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(columns or rows[0].keys()), extrasaction="ignore")
+            writer.writeheader()
+            writer.writerows(rows)
+    else:
+        path.write_text(json.dumps(rows, indent=2))
+    return path
+
+
+def format_rows(rows: list[dict[str, Any]]) -> str:
+    """A small text table of evaluation rows."""
+    lines = [f"{'force (N)':>9}  {'success':>7}  {'return':>9}  {'length':>7}"]
+    for r in rows:
+        lines.append(f"{r['force']:>9.1f}  {r['success_rate']:>7.2f}  {r['mean_return']:>9.2f}  {r['mean_length']:>7.1f}")
+    return "\n".join(lines)
+
+
+__all__ = ["RESULT_COLUMNS", "evaluate", "format_rows", "load_model", "run_info", "write_rows"]

@@ -1,0 +1,183 @@
+"""``sb3-hier plot``: learning curves (the seed's Figure 1) and the robustness chart, as PNG (+ the plotted CSV).
+
+Learning curves come from each run's ``evaluations.csv``: success rate and return vs env steps, one line per
+algorithm (per env), the mean across seeds with the 95 % CI shaded. Runs evaluated at different steps are
+interpolated onto the union of their evaluation steps, each only within its own range.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections import defaultdict
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sb3_hier.experiments.common import EVAL_FILE, find_runs, mean_ci, read_run
+from sb3_hier.experiments.evaluate import write_rows
+from sb3_hier.experiments.train import read_evaluations
+
+CURVE_COLUMNS = ["env", "algo", "timesteps", "n_seeds", "success_mean", "success_ci95", "return_mean", "return_ci95"]
+
+
+def learning_curves(runs: Sequence[str | Path]) -> list[dict[str, Any]]:
+    """Mean and 95 % CI across seeds of success and return at each evaluation step, per (env, algorithm).
+
+    :param runs: run folders or sweep roots.
+    :return: rows with ``CURVE_COLUMNS``.
+    :raises FileNotFoundError: when no run has evaluations.
+    """
+    groups: dict[tuple[str, str], list[list[dict[str, float]]]] = defaultdict(list)
+    for run_dir in find_runs(runs):
+        evals = read_evaluations(run_dir / EVAL_FILE)
+        if evals:
+            meta = read_run(run_dir)
+            groups[(meta["env"], meta["algo"])].append(evals)
+    if not groups:
+        raise FileNotFoundError(f"no {EVAL_FILE} in the runs under {[str(r) for r in runs]}")
+    rows = []
+    for (env, algo), series in sorted(groups.items()):
+        grid = np.unique(np.concatenate([[r["timesteps"] for r in s] for s in series]))
+        per_run = {}
+        for key in ("success_rate", "mean_return"):
+            mat = np.full((len(series), grid.size), np.nan)
+            for i, s in enumerate(series):
+                t = np.array([r["timesteps"] for r in s])
+                y = np.array([r[key] for r in s])
+                inside = (grid >= t.min()) & (grid <= t.max())
+                mat[i, inside] = np.interp(grid[inside], t, y)
+            per_run[key] = mat
+        for j, t in enumerate(grid):
+            s_mean, s_ci = mean_ci(per_run["success_rate"][:, j])
+            r_mean, r_ci = mean_ci(per_run["mean_return"][:, j])
+            rows.append(
+                {
+                    "env": env,
+                    "algo": algo,
+                    "timesteps": int(t),
+                    "n_seeds": int(np.isfinite(per_run["success_rate"][:, j]).sum()),
+                    "success_mean": s_mean,
+                    "success_ci95": s_ci,
+                    "return_mean": r_mean,
+                    "return_ci95": r_ci,
+                }
+            )
+    return rows
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_learning_curves(rows: Sequence[dict[str, Any]], path: str | Path, title: str | None = None) -> Path:
+    """Success (left) and return (right) vs env steps, one row of panels per env, one line per algorithm.
+
+    :param rows: from :func:`learning_curves`.
+    :param path: PNG file.
+    :param title: figure title.
+    """
+    plt = _pyplot()
+    envs = sorted({r["env"] for r in rows})
+    fig, axes = plt.subplots(len(envs), 2, figsize=(11, 3.8 * len(envs)), squeeze=False)
+    for i, env in enumerate(envs):
+        for algo in sorted({r["algo"] for r in rows if r["env"] == env}):
+            rs = [r for r in rows if r["env"] == env and r["algo"] == algo]
+            t = np.array([r["timesteps"] for r in rs])
+            n = max(r["n_seeds"] for r in rs)
+            for ax, key, label in ((axes[i, 0], "success", "success rate"), (axes[i, 1], "return", "evaluation return")):
+                m = np.array([r[f"{key}_mean"] for r in rs])
+                ci = np.array([r[f"{key}_ci95"] for r in rs])
+                (line,) = ax.plot(t, m, label=f"{algo} ({n} seeds)", linewidth=1.8)
+                ax.fill_between(t, m - ci, m + ci, color=line.get_color(), alpha=0.2, linewidth=0)
+                ax.set_xlabel("env steps")
+                ax.set_ylabel(label)
+                ax.set_title(env, fontsize=10)
+                ax.grid(alpha=0.3)
+        axes[i, 0].set_ylim(-0.05, 1.05)
+        axes[i, 0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def read_csv(path: str | Path) -> list[dict[str, Any]]:
+    """Rows of a CSV with numeric fields converted to float."""
+    out = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            conv: dict[str, Any] = {}
+            for k, v in row.items():
+                try:
+                    conv[k] = float(v)
+                except (TypeError, ValueError):
+                    conv[k] = v
+            out.append(conv)
+    return out
+
+
+def plot_robustness(agg: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    """Success % vs force per algorithm (mean across seeds, 95 % CI error bars), one panel per env.
+
+    :param agg: rows of ``robustness.csv`` (from :func:`sb3_hier.experiments.robustness.aggregate`).
+    :param path: PNG file.
+    """
+    plt = _pyplot()
+    envs = sorted({r["env"] for r in agg})
+    fig, axes = plt.subplots(1, len(envs), figsize=(5.5 * len(envs), 3.8), squeeze=False)
+    for ax, env in zip(axes[0], envs):
+        for algo in sorted({r["algo"] for r in agg if r["env"] == env}):
+            rs = sorted((r for r in agg if r["env"] == env and r["algo"] == algo), key=lambda r: float(r["force"]))
+            f = np.array([float(r["force"]) for r in rs])
+            ax.errorbar(f, [100 * float(r["success_mean"]) for r in rs], yerr=[100 * float(r["success_ci95"]) for r in rs],
+                        marker="o", capsize=3, label=algo)  # fmt: skip
+        ax.set_xlabel("force magnitude (N)")
+        ax.set_ylabel("success %")
+        ax.set_ylim(-5, 105)
+        ax.set_title(env, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot(
+    runs: Sequence[str | Path] = (),
+    out: str | Path = "results",
+    robustness_csv: str | Path | None = None,
+    title: str | None = None,
+) -> list[Path]:
+    """Write ``learning_curves.png`` + ``learning_curves.csv`` (when runs are given) and ``robustness.png``.
+
+    :param runs: run folders or sweep roots.
+    :param out: output folder.
+    :param robustness_csv: a ``robustness.csv`` from ``sb3-hier robustness`` (optional).
+    :param title: learning-curve figure title.
+    :raises ValueError: when neither runs nor a robustness CSV are given.
+    """
+    if not runs and robustness_csv is None:
+        raise ValueError("plot: give run folders and/or --robustness robustness.csv")
+    out = Path(out)
+    files = []
+    if runs:
+        rows = learning_curves(runs)
+        files.append(write_rows(rows, out / "learning_curves.csv", CURVE_COLUMNS))
+        files.append(plot_learning_curves(rows, out / "learning_curves.png", title))
+    if robustness_csv is not None:
+        files.append(plot_robustness(read_csv(robustness_csv), out / "robustness.png"))
+    return files

@@ -1,0 +1,418 @@
+"""``sb3-hier train``: one run of one algorithm on one env and seed, into one folder.
+
+A run folder holds ``model.zip`` (final), ``<k>.monitor.csv`` (SB3 Monitor per env, with ``is_success``),
+``evaluations.csv`` (success rate, return and length vs env steps; also ``evaluations.npz`` as SB3's EvalCallback
+writes it), ``tb/`` (TensorBoard), ``config.yml`` (the resolved hyperparameters), ``command.txt``, ``run.json``
+(status, versions, commit, final evaluation) and ``checkpoint/`` (model + replay buffers, at every evaluation) from
+which an interrupted run resumes. Python callers (e.g. a tuner) use :func:`train` directly.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shlex
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+
+from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.experiments import config as cfg
+from sb3_hier.experiments.common import (
+    CHECKPOINT_DIR,
+    COMMAND_FILE,
+    CONFIG_FILE,
+    EVAL_FILE,
+    MODEL_FILE,
+    RUN_FILE,
+    TB_DIR,
+    git_commit,
+    make_env,
+)
+
+EVAL_COLUMNS = ["timesteps", "success_rate", "mean_return", "mean_length", "episodes", "wall_seconds"]
+
+
+@dataclass
+class TrainResult:
+    """What :func:`train` returns.
+
+    :param model: the trained model (still attached to its training env, which is closed).
+    :param out: the run folder.
+    :param evaluations: one dict per evaluation (the rows of ``evaluations.csv``).
+    :param skipped: True when the run was already finished and nothing was trained.
+    """
+
+    model: BaseAlgorithm | None
+    out: Path
+    evaluations: list[dict[str, float]] = field(default_factory=list)
+    skipped: bool = False
+
+    @property
+    def final(self) -> dict[str, float] | None:
+        """The last evaluation, or None."""
+        return self.evaluations[-1] if self.evaluations else None
+
+
+def read_evaluations(path: str | Path) -> list[dict[str, float]]:
+    """Rows of an ``evaluations.csv`` (empty when the file is missing)."""
+    path = Path(path)
+    if not path.is_file():
+        return []
+    lines = path.read_text().strip().splitlines()
+    if len(lines) < 2:
+        return []
+    header = lines[0].split(",")
+    return [dict(zip(header, map(float, line.split(",")))) for line in lines[1:]]
+
+
+def _write_evaluations(path: Path, rows: list[dict[str, float]]) -> None:
+    text = ",".join(EVAL_COLUMNS) + "\n" + "".join(",".join(repr(float(r[c])) for c in EVAL_COLUMNS) + "\n" for r in rows)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    npz = {
+        "timesteps": np.array([int(r["timesteps"]) for r in rows]),
+        "results": np.array([[r["mean_return"]] for r in rows]),
+        "ep_lengths": np.array([[r["mean_length"]] for r in rows]),
+        "successes": np.array([[r["success_rate"]] for r in rows]),
+    }
+    np.savez(path.with_suffix(".npz"), **npz)  # type: ignore[arg-type]
+
+
+class SuccessEvalCallback(BaseCallback):
+    """Every ``eval_freq`` env steps: evaluate success and return, append to ``evaluations.csv``, checkpoint.
+
+    Evaluation uses :func:`~sb3_hier.common.evaluation.evaluate_success` on a separate env (the same seeded
+    episodes each time), so hierarchical models keep their goals in the ``predict`` state and training goals are
+    untouched. The checkpoint (model + replay buffers) is written after the row, so a resumed run never repeats or
+    loses an evaluation.
+
+    :param env_fn: builds the evaluation env.
+    :param out: run folder.
+    :param eval_freq: env steps between evaluations (counted over all envs).
+    :param n_episodes: episodes per evaluation.
+    :param seed: seed of the first evaluation episode.
+    :param deterministic: deterministic actions.
+    :param checkpoint: write ``checkpoint/`` after each evaluation.
+    :param rows: evaluations so far (when resuming).
+    :param on_evaluation: called with each new row (e.g. a tuner's pruning hook; it may raise to stop).
+    """
+
+    def __init__(
+        self,
+        env_fn: Callable[[], gym.Env],
+        out: Path,
+        eval_freq: int,
+        n_episodes: int,
+        seed: int,
+        deterministic: bool = True,
+        checkpoint: bool = True,
+        rows: list[dict[str, float]] | None = None,
+        on_evaluation: Callable[[dict[str, float]], None] | None = None,
+        verbose: int = 0,
+    ) -> None:
+        super().__init__(verbose)
+        self.env_fn = env_fn
+        self.out = out
+        self.eval_freq = eval_freq
+        self.n_episodes = n_episodes
+        self.seed = seed
+        self.deterministic = deterministic
+        self.checkpoint = checkpoint
+        self.rows = list(rows or [])
+        self.on_evaluation = on_evaluation
+        self._env: gym.Env | None = None
+        self._last = int(self.rows[-1]["timesteps"]) if self.rows else 0
+        self._start = time.perf_counter() - (self.rows[-1]["wall_seconds"] if self.rows else 0.0)
+
+    def _on_step(self) -> bool:
+        if self.eval_freq > 0 and self.num_timesteps - self._last >= self.eval_freq:
+            self.evaluate()
+        return True
+
+    def evaluate(self) -> dict[str, float]:
+        """Evaluate now, record the row, checkpoint."""
+        self._last = self.num_timesteps
+        if self._env is None:
+            self._env = self.env_fn()
+        res = evaluate_success(self.model, self._env, self.n_episodes, seed=self.seed, deterministic=self.deterministic)
+        row = {
+            "timesteps": float(self.num_timesteps),
+            "success_rate": res["success_rate"],
+            "mean_return": res["mean_return"],
+            "mean_length": res["mean_length"],
+            "episodes": float(self.n_episodes),
+            "wall_seconds": round(time.perf_counter() - self._start, 2),
+        }
+        self.rows = [r for r in self.rows if r["timesteps"] < row["timesteps"]] + [row]
+        _write_evaluations(self.out / EVAL_FILE, self.rows)
+        if getattr(self.model, "_logger", None) is not None:
+            self.logger.record("eval/success_rate", row["success_rate"])
+            self.logger.record("eval/mean_reward", row["mean_return"])
+            self.logger.record("eval/mean_ep_length", row["mean_length"])
+            self.logger.dump(self.num_timesteps)
+        if self.verbose:
+            print(f"eval @ {self.num_timesteps}: success {row['success_rate']:.2f}, return {row['mean_return']:.2f}")
+        if self.checkpoint:
+            save_checkpoint(self.model, self.out)
+        if self.on_evaluation is not None:
+            self.on_evaluation(row)
+        return row
+
+    def close(self) -> None:
+        """Close the evaluation env."""
+        if self._env is not None:
+            self._env.close()
+            self._env = None
+
+
+def save_checkpoint(model: BaseAlgorithm, out: Path) -> None:
+    """Write ``out/checkpoint/`` (model zip, replay buffers, step count) atomically enough to resume from."""
+    ckpt = out / CHECKPOINT_DIR
+    ckpt.mkdir(parents=True, exist_ok=True)
+    model.save(ckpt / "model.tmp.zip")
+    model.save_replay_buffer(ckpt / "replay_buffer.tmp.pkl")  # type: ignore[attr-defined]
+    os.replace(ckpt / "model.tmp.zip", ckpt / MODEL_FILE)
+    os.replace(ckpt / "replay_buffer.tmp.pkl", ckpt / "replay_buffer.pkl")
+    (ckpt / "state.json").write_text(json.dumps({"num_timesteps": int(model.num_timesteps)}))
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, (bool, int, float, str)) or value is None:
+        return value
+    if isinstance(value, np.generic):
+        return value.item()
+    return repr(value)
+
+
+def _versions() -> dict[str, str]:
+    import stable_baselines3
+    import torch
+
+    import sb3_hier
+
+    return {
+        "python": platform.python_version(),
+        "sb3_hier": sb3_hier.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "torch": torch.__version__,
+        "gymnasium": gym.__version__,
+    }
+
+
+def _make_vec_env(
+    env_id: str, n_envs: int, env_kwargs: dict[str, Any], monitor_kwargs: dict[str, Any], prefix: str, out: Path, vec_env: str
+) -> VecEnv:
+    kwargs = {"info_keywords": ("is_success",), **monitor_kwargs}
+    if "is_success" not in kwargs["info_keywords"]:
+        kwargs["info_keywords"] = (*kwargs["info_keywords"], "is_success")
+
+    def thunk(rank: int) -> Callable[[], gym.Env]:
+        def _init() -> gym.Env:
+            return Monitor(gym.make(env_id, **env_kwargs), filename=str(out / f"{prefix}{rank}"), **kwargs)
+
+        return _init
+
+    fns = [thunk(i) for i in range(n_envs)]
+    if vec_env == "subproc" and n_envs > 1:
+        return SubprocVecEnv(fns)
+    if vec_env not in ("dummy", "subproc"):
+        raise cfg.ConfigError(f"--vec-env {vec_env!r}: valid: dummy, subproc")
+    return DummyVecEnv(fns)
+
+
+def is_finished(out: str | Path, timesteps: int | None = None) -> bool:
+    """True when ``out`` holds a finished run (of at least ``timesteps`` steps when given)."""
+    path = Path(out) / RUN_FILE
+    if not path.is_file() or not (Path(out) / MODEL_FILE).is_file():
+        return False
+    run = json.loads(path.read_text())
+    return run.get("status") == "finished" and (timesteps is None or int(run.get("num_timesteps", 0)) >= timesteps)
+
+
+def train(
+    algo: str,
+    env: str,
+    out: str | Path,
+    timesteps: int | None = None,
+    seed: int = 0,
+    n_envs: int | None = None,
+    config: str | Path | None = None,
+    hparams: dict[str, Any] | Sequence[str] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    eval_freq: int = 10_000,
+    eval_episodes: int = 10,
+    eval_seed: int = 10_000,
+    checkpoint: bool = True,
+    resume: bool = True,
+    cap_buffers: bool = True,
+    progress_bar: bool = False,
+    verbose: int = 0,
+    threads: int | None = 1,
+    vec_env: str = "dummy",
+    device: str = "auto",
+    callbacks: Sequence[BaseCallback] = (),
+    on_evaluation: Callable[[dict[str, float]], None] | None = None,
+    command: str | None = None,
+) -> TrainResult:
+    """Train ``algo`` on ``env`` into the run folder ``out`` (see the module docstring for its files).
+
+    :param algo: ``hsac``, ``hddpg``, ``sac`` or ``ddpg``.
+    :param env: registered env id.
+    :param out: run folder.
+    :param timesteps: env steps (default: the config's ``n_timesteps``).
+    :param seed: seed of the model and the training envs.
+    :param n_envs: parallel training envs (default: the config's ``n_envs``, else 1).
+    :param config: rl-zoo3-format yml (default ``zoo_configs/<algo>.yml``).
+    :param hparams: overrides, a dict or ``key=value`` strings (checked against the algorithm's arguments).
+    :param env_kwargs: env constructor kwargs, merged over the config's ``env_kwargs``.
+    :param eval_freq: env steps between evaluations (<= 0: only the final one).
+    :param eval_episodes: episodes per evaluation.
+    :param eval_seed: seed of the first evaluation episode (the same episodes for every model).
+    :param checkpoint: write ``checkpoint/`` (model + buffers) after each evaluation.
+    :param resume: continue from ``out/checkpoint`` when present; skip when the run is already finished.
+    :param cap_buffers: cap ``buffer_size``/``manager_buffer_size`` at ``timesteps`` (the ring never wraps either
+        way, so learning is identical; it only avoids allocating and checkpointing unused rows).
+    :param progress_bar: show SB3's progress bar.
+    :param verbose: SB3 verbosity.
+    :param threads: torch threads (None: leave torch's setting).
+    :param vec_env: ``dummy`` or ``subproc``.
+    :param device: torch device.
+    :param callbacks: extra SB3 callbacks.
+    :param on_evaluation: called with each evaluation row (may raise to stop the run, e.g. Optuna pruning).
+    :param command: command line to record (default: ``sys.argv``).
+    :return: a :class:`TrainResult`.
+    :raises ConfigError: on an unknown algorithm, env id or hyperparameter.
+    """
+    import torch as th
+
+    cls = cfg.check_algo(algo)
+    cfg.check_env_id(env)
+    out = Path(out)
+    if threads:
+        th.set_num_threads(threads)
+    if isinstance(hparams, Mapping):
+        overrides = dict(hparams)
+    else:
+        overrides = cfg.parse_overrides(hparams or (), algo)
+    cfg.check_keys(algo, overrides, source="hparams")
+    raw = cfg.load_config(algo, env, config)
+    raw.update(overrides)
+    if n_envs is not None:
+        raw["n_envs"] = n_envs
+    probe_kwargs = {**dict(cfg._evaluate_expression("env_kwargs", raw.get("env_kwargs")) or {}), **(env_kwargs or {})}
+    probe = gym.make(env, **probe_kwargs)
+    action_dim = int(np.prod(probe.action_space.shape)) if probe.action_space.shape else None
+    probe.close()
+    model_kwargs, run = cfg.resolve(algo, raw, action_dim=action_dim)
+    run["env_kwargs"].update(env_kwargs or {})
+    total = int(timesteps if timesteps is not None else float(run["n_timesteps"] or 0))
+    if total <= 0:
+        raise cfg.ConfigError(f"--timesteps {timesteps!r}: must be > 0 (or set n_timesteps in the config)")
+    if cap_buffers:
+        for key in ("buffer_size", "manager_buffer_size"):
+            if key in model_kwargs and int(model_kwargs[key]) > total:
+                model_kwargs[key] = max(total, 1000)
+    if is_finished(out, total) and resume:
+        return TrainResult(None, out, read_evaluations(out / EVAL_FILE), skipped=True)
+    out.mkdir(parents=True, exist_ok=True)
+
+    ckpt = out / CHECKPOINT_DIR
+    resuming = resume and (ckpt / MODEL_FILE).is_file() and (ckpt / "replay_buffer.pkl").is_file()
+    segment = 0
+    if resuming:
+        previous = json.loads((out / RUN_FILE).read_text()) if (out / RUN_FILE).is_file() else {}
+        segment = int(previous.get("segments", 1))
+    prefix = "" if segment == 0 else f"resume{segment}_"
+    vec = _make_vec_env(env, run["n_envs"], run["env_kwargs"], run["monitor_kwargs"], prefix, out, vec_env)
+
+    resolved = {
+        "algo": algo,
+        "env": env,
+        "seed": seed,
+        "timesteps": total,
+        "n_envs": run["n_envs"],
+        "env_kwargs": _jsonable(run["env_kwargs"]),
+        "policy": run["policy"],
+        "config_file": str(cfg.config_file(algo, config)),
+        "overrides": _jsonable(overrides),
+        "hyperparams": _jsonable(model_kwargs),
+        "eval": {"freq": eval_freq, "episodes": eval_episodes, "seed": eval_seed},
+    }
+    (out / CONFIG_FILE).write_text(yaml.safe_dump(resolved, sort_keys=False))
+    cmd = command if command is not None else shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])
+    with open(out / COMMAND_FILE, "a") as f:
+        f.write(cmd + "\n")
+    meta: dict[str, Any] = {
+        "algo": algo,
+        "env": env,
+        "seed": seed,
+        "timesteps": total,
+        "status": "running",
+        "segments": segment + 1,
+        "git_commit": git_commit(),
+        "versions": _versions(),
+    }
+    (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
+
+    tb = str(out / TB_DIR)
+    if resuming:
+        model = cls.load(ckpt / MODEL_FILE, env=vec, device=device, tensorboard_log=tb, verbose=verbose)
+        model.load_replay_buffer(ckpt / "replay_buffer.pkl")  # type: ignore[attr-defined]
+        vec.seed(seed + 7919 * segment)  # fresh, reproducible episodes after the restart
+        rows = [r for r in read_evaluations(out / EVAL_FILE) if r["timesteps"] <= model.num_timesteps]
+    else:
+        model = cls(run["policy"], vec, seed=seed, verbose=verbose, tensorboard_log=tb, device=device, **model_kwargs)
+        rows = []
+    remaining = total - int(model.num_timesteps)
+
+    def eval_env() -> gym.Env:
+        return make_env(env, run["env_kwargs"])
+
+    evaluator = SuccessEvalCallback(
+        eval_env, out, eval_freq, eval_episodes, eval_seed, checkpoint=checkpoint, rows=rows, on_evaluation=on_evaluation
+    )
+    start = time.perf_counter()
+    try:
+        if remaining > 0:
+            model.learn(
+                remaining,
+                callback=CallbackList([evaluator, *callbacks]),
+                reset_num_timesteps=not resuming,
+                tb_log_name=algo,
+                progress_bar=progress_bar,
+            )
+        if not evaluator.rows or evaluator.rows[-1]["timesteps"] < model.num_timesteps:
+            if getattr(evaluator, "model", None) is None:
+                evaluator.init_callback(model)
+            evaluator.num_timesteps = model.num_timesteps
+            evaluator.evaluate()
+    finally:
+        evaluator.close()
+        vec.close()
+    model.save(out / MODEL_FILE)
+    meta.update(
+        status="finished",
+        num_timesteps=int(model.num_timesteps),
+        wall_seconds=round(time.perf_counter() - start, 1),
+        final_eval=evaluator.rows[-1],
+    )
+    (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
+    return TrainResult(model, out, evaluator.rows)

@@ -1,0 +1,38 @@
+# Flat DDPG baseline (SB3's own DDPG) with the worker's settings of the seed paper's Table 1 (seed §4.2: identical
+# architectures). `sb3-hier train --algo ddpg --config zoo_configs/ddpg.yml`, or rl-zoo3's own `--algo ddpg`.
+# Panda tasks use OSC_POSE; zoo_configs/torque/ddpg.yml is the paper-faithful JOINT_TORQUE option.
+default: &default
+  n_timesteps: !!float 1e7
+  policy: MlpPolicy
+  n_envs: 1
+  learning_rate: !!float 3e-4
+  batch_size: 256
+  buffer_size: 1000000
+  noise_type: normal                  # Gaussian exploration noise, as the hddpg worker
+  noise_std: 0.1
+  gamma: 0.99
+  tau: 0.005
+  learning_starts: 10000
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+sb3_hier/PointMass-v0: &point
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+
+sb3_hier/PointMassDense-v0:
+  <<: *point
+
+sb3_hier/PandaReach-v0: &panda
+  <<: *default
+  env_kwargs: "dict(controller='OSC_POSE')"
+
+sb3_hier/PandaLift-v0:
+  <<: *panda
+
+sb3_hier/PandaPickPlace-v0:
+  <<: *panda
+
+sb3_hier/PandaStack-v0:
+  <<: *panda

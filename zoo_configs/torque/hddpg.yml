@@ -1,0 +1,43 @@
+# Paper-faithful option: the Panda tasks with joint-torque control (seed §4.1), otherwise identical to
+# zoo_configs/hddpg.yml. Expect far slower learning than OSC_POSE (robosuite's own benchmark: joint-space Lift
+# took 0.3-1M steps to pass return 300 and stayed unstable). Use: --config zoo_configs/torque/hddpg.yml
+default: &default
+  n_timesteps: !!float 1e7            # seed: 10M env steps per run
+  policy: MlpPolicy
+  n_envs: 1
+  manager_period: 10                  # c
+  learning_rate: !!float 3e-4         # worker
+  batch_size: 256
+  buffer_size: 1000000
+  action_noise_std: 0.1               # worker Gaussian exploration noise (fraction of the action range)
+  manager_learning_rate: !!float 1e-4
+  manager_batch_size: 128
+  manager_buffer_size: 200000
+  gamma: 0.99
+  manager_gamma: 0.99
+  tau: 0.005
+  manager_tau: 0.005
+  learning_starts: 10000
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+sb3_hier/PointMass-v0: &point
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+
+sb3_hier/PointMassDense-v0:
+  <<: *point
+
+sb3_hier/PandaReach-v0: &panda
+  <<: *default
+  env_kwargs: "dict(controller='JOINT_TORQUE')"
+
+sb3_hier/PandaLift-v0:
+  <<: *panda
+
+sb3_hier/PandaPickPlace-v0:
+  <<: *panda
+
+sb3_hier/PandaStack-v0:
+  <<: *panda
