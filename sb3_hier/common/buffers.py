@@ -89,8 +89,13 @@ class ManagerSegmentBuffer:
         self.reset_pending()
 
     # ------------------------------------------------------------------ pending segments (one per env)
-    def reset_pending(self) -> None:
-        """Forget every env's unfinished segment (after the env was reset outside of an episode end)."""
+    def reset_pending(self, n_envs: int | None = None) -> None:
+        """Forget every env's unfinished segment (after the env was reset outside of an episode end).
+
+        :param n_envs: a new number of envs (stored transitions are kept: rows do not depend on it).
+        """
+        if n_envs is not None:
+            self.n_envs = int(n_envs)
         e, c = self.n_envs, self.segment_length
         self._pending_start_obs = np.zeros((e, self.obs_dim), dtype=np.float32)
         self._pending_goal = np.zeros((e, self.goal_dim), dtype=np.float32)

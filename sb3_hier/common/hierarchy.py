@@ -127,8 +127,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param manager_tau: the manager's Polyak coefficient (0.005).
     :param manager_gradient_steps: manager gradient steps per training round; -1 (default) = one per manager
         transition collected since the last round, i.e. one every c env steps per env, as HIRO trains it.
-    :param manager_ent_coef: the manager's entropy coefficient; ``"auto"`` (default) learns it, because the right
-        temperature depends on the task's reward scale, which the manager sees summed over c steps.
+    :param manager_ent_coef: the manager's entropy coefficient. Default ``"auto_0.1"``: learned (the right
+        temperature depends on the task's reward scale), starting at 0.1 because the manager's reward is scaled by
+        ``manager_reward_scale`` = 0.1 — the effective temperature α / scale then starts at SB3's default of 1. With
+        SB3's plain ``"auto"`` (α₀ = 1) and lr 1e-4, α stays near 1 for the first 10⁵ steps and swamps rewards of
+        size 0.1 (measured: a sparse point-mass manager then stays uniform).
     :param manager_reward_scale: R = scale × Σ env rewards over the segment. Default 0.1 (HIRO): the sum over c = 10
         steps is then on the scale of one env reward, so the manager's Q-values and losses stay comparable to a flat
         agent's whatever c is.
@@ -180,7 +183,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         manager_gamma: float = 0.99,
         manager_tau: float = 0.005,
         manager_gradient_steps: int = -1,
-        manager_ent_coef: float | str = "auto",
+        manager_ent_coef: float | str = "auto_0.1",
         manager_reward_scale: float = 0.1,
         intrinsic_reward_scale: float = 1.0,
         worker_env_reward_weight: float = 0.0,
@@ -355,7 +358,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._goals = np.zeros((n_envs, len(self.goal_dims)), dtype=np.float32)
         self._needs_goal = np.ones(n_envs, dtype=bool)
         if getattr(self, "manager_buffer", None) is not None:
-            self.manager_buffer.reset_pending()
+            self.manager_buffer.reset_pending(n_envs)
 
     def _setup_learn(
         self,

@@ -92,7 +92,7 @@ class HierarchicalPolicy(BasePolicy):
         activation_fn: type[nn.Module] = nn.ReLU,
         manager_kwargs: dict[str, Any] | None = None,
         worker_kwargs: dict[str, Any] | None = None,
-        manager_ent_coef: float | str = "auto",
+        manager_ent_coef: float | str = "auto_0.1",
         worker_ent_coef: float | str = 0.2,
         manager_target_entropy: float | str = "auto",
         worker_target_entropy: float | str = "auto",

@@ -19,8 +19,9 @@ class PointMassEnv(gym.Env):
 
     Dynamics per step (``a`` in [-1, 1]²): ``v ← damping·v + accel·a`` then ``p ← clip(p + v, −arena, arena)``; the
     velocity component into a wall is zeroed. With the defaults the top speed is 0.33 per step, so the target
-    (4 to 5.5 away) needs at least ~15 well-aimed steps, while random actions drift about 1.5 in a whole episode:
-    flat exploration rarely finds it, directed sub-goals do.
+    (3.5 to 5 away, reached within 1.0) needs at least ~10 well-aimed steps, while random actions drift about 2.7
+    per axis in a whole episode: flat exploration finds it in a few percent of episodes, directed sub-goals more
+    often.
 
     Observation (float32): ``[x, y, vx, vy, target_x, target_y]``. The hierarchy's default goal space
     (:attr:`goal_spec`) is the position ``(x, y)`` with half-width 2 per manager period.
@@ -41,8 +42,8 @@ class PointMassEnv(gym.Env):
         self,
         reward_type: str = "sparse",
         horizon: int = 200,
-        success_radius: float = 0.5,
-        target_distance: tuple[float, float] = (4.0, 5.5),
+        success_radius: float = 1.0,
+        target_distance: tuple[float, float] = (3.5, 5.0),
         arena: float = 6.0,
         damping: float = 0.7,
         accel: float = 0.1,
