@@ -38,11 +38,16 @@ def _actions(n: int, dim: int, seed: int = 0) -> np.ndarray:
     return np.random.default_rng(seed).uniform(-1, 1, (n, dim)).astype(np.float32)
 
 
+#: Clock for the single-process figures: wall time (``perf_counter``) or this process's CPU time
+#: (``process_time``), which a busy shared machine disturbs far less (set by ``--clock``).
+CLOCK: Callable[[], float] = time.perf_counter
+
+
 def _rate(step: Callable[[np.ndarray], Any], actions: np.ndarray) -> float:
-    t0 = time.perf_counter()
+    t0 = CLOCK()
     for a in actions:
         step(a)
-    return len(actions) / (time.perf_counter() - t0)
+    return len(actions) / (CLOCK() - t0)
 
 
 def _env_rates(task: str, steps: int, repeats: int, **env_kwargs: Any) -> dict[str, float]:
@@ -70,10 +75,10 @@ def _env_rates(task: str, steps: int, repeats: int, **env_kwargs: Any) -> dict[s
     mj = []
     for _ in range(repeats):
         n = 5000
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         for _ in range(n):
             mujoco.mj_step(model, data)
-        mj.append(n / (time.perf_counter() - t0))
+        mj.append(n / (CLOCK() - t0))
     out["mj_step"] = statistics.median(mj)
     out["mj_ctrl"] = out["mj_step"] / n_substeps
     out["substeps"] = float(n_substeps)
@@ -125,11 +130,22 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="runs per figure (median reported)")
     parser.add_argument("--no-subproc", action="store_true", help="skip the SubprocVecEnv measurement")
     parser.add_argument("--flags", action="store_true", help="also time controllers, lite_physics and resets (Lift)")
+    parser.add_argument(
+        "--clock",
+        choices=["wall", "cpu"],
+        default="wall",
+        help="wall time, or this process's CPU time for the single-process figures (SubprocVecEnv is always wall)",
+    )
     args = parser.parse_args()
+    global CLOCK
+    CLOCK = time.perf_counter if args.clock == "wall" else time.process_time
     if args.repeats < 1 or args.steps < 1:
         parser.error("--repeats and --steps must be >= 1")
 
-    print(f"steps/s, median of {args.repeats} runs x {args.steps} steps, JOINT_TORQUE, lite_physics, control 20 Hz\n")
+    print(
+        f"steps/s ({args.clock} clock), median of {args.repeats} runs x {args.steps} steps, JOINT_TORQUE, lite_physics, "
+        "control 20 Hz\n"
+    )
     print(
         "| task | raw robosuite | PandaEnv, stock controller | adapter overhead | PandaEnv (default) | speed-up vs raw "
         "| + ForceDisturbance 10 N | SubprocVecEnv(2) total | mj_step/s | mj_step / substeps |"
