@@ -73,7 +73,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         threads=args.threads or None,
         vec_env=args.vec_env,
         device=args.device,
-        command=shlex.join(["sb3-hier", *sys.argv[1:]]) if sys.argv[1:2] == ["train"] else None,
+        command=shlex.join(["sb3-hier", *getattr(args, "argv", sys.argv[1:])]),
     )
     if res.skipped:
         print(f"{args.out}: already finished ({args.timesteps or 'config'} steps); nothing to do (--no-resume retrains)")

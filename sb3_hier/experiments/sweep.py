@@ -87,7 +87,8 @@ def sweep(
     per_algo = split_overrides(hparams, algos)
     env_kw = {k: cfg.parse_value(v) for k, _, v in (item.partition("=") for item in env_kwargs)}
     extra = dict(train_args or {})
-    grid = [(a, e, s) for e in envs for a in algos for s in seeds]
+    # seed-major order: a sweep cut short still has every algorithm at the first seeds
+    grid = [(a, e, s) for e in envs for s in seeds for a in algos]
     results: list[dict[str, Any]] = []
 
     def config_of(algo: str) -> Path | None:

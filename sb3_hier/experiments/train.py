@@ -139,7 +139,10 @@ class SuccessEvalCallback(BaseCallback):
         self._start = time.perf_counter() - (self.rows[-1]["wall_seconds"] if self.rows else 0.0)
 
     def _on_step(self) -> bool:
-        if self.eval_freq > 0 and self.num_timesteps - self._last >= self.eval_freq:
+        # The last step is evaluated after learn() returns, on the model that gets saved (SB3 still takes the
+        # gradient steps of that step after the callback).
+        final = self.num_timesteps >= getattr(self.model, "_total_timesteps", float("inf"))
+        if self.eval_freq > 0 and self.num_timesteps - self._last >= self.eval_freq and not final:
             self.evaluate()
         return True
 

@@ -1,0 +1,273 @@
+"""Experiment tooling end to end on tiny budgets: train → evaluate → robustness → plot → package → load, resume,
+sweep skipping finished runs, config errors. The point-mass env with 16×16 nets keeps each run to seconds."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from sb3_hier import HierarchicalSAC
+from sb3_hier.__main__ import main
+from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.experiments import config as cfg
+from sb3_hier.experiments.common import mean_ci
+from sb3_hier.experiments.package import load_packaged
+from sb3_hier.experiments.sweep import run_dir, sweep
+from sb3_hier.experiments.train import read_evaluations, train
+
+ENV = "sb3_hier/PointMassDense-v0"
+TINY = ["policy_kwargs=dict(net_arch=[16, 16])", "learning_starts=50", "batch_size=16"]
+TINY_H = [*TINY, "manager_batch_size=8", "manager_period=5"]
+EVAL = {"eval_freq": 100, "eval_episodes": 2}
+SHORT = {"horizon": 40}
+
+
+def _csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    """hsac and ddpg (noise_type from the config) × seeds 0, 1 on 200 steps, through the sweep."""
+    root = tmp_path_factory.mktemp("sweep")
+    rows = sweep(["hsac", "ddpg"], [ENV], [0, 1], root, timesteps=200, hparams=[*TINY, "hsac:manager_batch_size=8"],
+                 env_kwargs=["horizon=40"], train_args=dict(EVAL), verbose=False)  # fmt: skip
+    assert [r["status"] for r in rows] == ["finished"] * 4
+    return root
+
+
+# ---- configuration -------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("algo", sorted(cfg.ALGOS))
+def test_zoo_configs_hold_table1(algo):
+    for env_id in cfg.registered_env_ids():
+        hp = cfg.load_config(algo, env_id)
+        model_kwargs, run = cfg.resolve(algo, hp, action_dim=7)
+        assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
+        assert model_kwargs["buffer_size"] == 1_000_000
+        assert model_kwargs["gamma"] == 0.99 and model_kwargs["tau"] == 0.005
+        assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]}
+        assert run["monitor_kwargs"] == {"info_keywords": ("is_success",)}
+        if algo.startswith("h"):
+            assert model_kwargs["manager_learning_rate"] == 1e-4 and model_kwargs["manager_batch_size"] == 128
+            assert model_kwargs["manager_buffer_size"] == 200_000 and model_kwargs["manager_period"] == 10
+        if algo in ("hsac", "sac"):
+            assert model_kwargs["ent_coef"] == 0.2
+        if algo == "ddpg":
+            assert model_kwargs["action_noise"]._sigma.tolist() == [0.1] * 7
+        if env_id.startswith("sb3_hier/Panda"):
+            assert run["env_kwargs"] == {"controller": "OSC_POSE"}
+            torque = cfg.resolve(algo, cfg.load_config(algo, env_id, cfg.DEFAULT_CONFIG_DIR / "torque" / f"{algo}.yml"), 8)
+            assert torque[1]["env_kwargs"] == {"controller": "JOINT_TORQUE"}
+            assert {k: v for k, v in torque[0].items() if k != "action_noise"} == {
+                k: v for k, v in model_kwargs.items() if k != "action_noise"
+            }
+
+
+def test_config_errors_list_the_valid_choices(tmp_path):
+    with pytest.raises(cfg.ConfigError, match=r"--algo 'ppo'.*valid: ddpg, hddpg, hsac, sac"):
+        cfg.check_algo("ppo")
+    with pytest.raises(cfg.ConfigError, match=r"--env 'Nope-v0'.*sb3_hier/PandaLift-v0.*sb3_hier/PointMass-v0"):
+        cfg.check_env_id("Nope-v0")
+    with pytest.raises(cfg.ConfigError, match=r"unknown hyperparameter 'lr' for --algo sac; valid: .*learning_rate"):
+        cfg.parse_overrides(["lr=1e-3"], "sac")
+    with pytest.raises(cfg.ConfigError, match=r"'manager_period' for --algo sac"):
+        cfg.parse_overrides(["manager_period=5"], "sac")
+    with pytest.raises(cfg.ConfigError, match="expected key=value"):
+        cfg.parse_overrides(["learning_rate"], "sac")
+    assert cfg.parse_overrides(["learning_rate=1e-4", "ent_coef=auto", "train_freq=(1, 'step')"], "sac") == {
+        "learning_rate": 1e-4,
+        "ent_coef": "auto",
+        "train_freq": (1, "step"),
+    }
+    bad = tmp_path / "bad.yml"
+    bad.write_text(yaml.safe_dump({"default": {"learning_rate": 1e-3, "batchsize": 3}}))
+    with pytest.raises(cfg.ConfigError, match=r"bad.yml.*unknown hyperparameter 'batchsize'"):
+        cfg.load_config("hsac", ENV, bad)
+    only = tmp_path / "only.yml"
+    only.write_text(yaml.safe_dump({"sb3_hier/PandaLift-v0": {}}))
+    with pytest.raises(cfg.ConfigError, match=r"no entry for 'sb3_hier/PointMassDense-v0' and no 'default'"):
+        cfg.load_config("hsac", ENV, only)
+    with pytest.raises(cfg.ConfigError, match="private attributes"):
+        cfg.resolve("sac", {"policy_kwargs": "dict(a=().__class__)"})
+    with pytest.raises(cfg.ConfigError, match="no such file"):
+        cfg.config_file("sac", tmp_path / "missing.yml")
+
+
+def test_cli_reports_config_errors(capsys, tmp_path):
+    for argv, expected in [
+        (["train", "--algo", "ppo", "--env", ENV, "--out", str(tmp_path)], "valid: ddpg, hddpg, hsac, sac"),
+        (["train", "--algo", "sac", "--env", "X-v9", "--out", str(tmp_path)], "sb3_hier's ids: sb3_hier/PandaLift-v0"),
+        (["train", "--algo", "sac", "--env", ENV, "--hparam", "gama=0.9", "--out", str(tmp_path)], "'gama'"),
+    ]:
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
+        assert expected in capsys.readouterr().err
+    assert not (tmp_path / "model.zip").exists()
+
+
+def test_mean_ci():
+    m, h = mean_ci([0.2, 0.4, 0.6])
+    assert m == pytest.approx(0.4)
+    assert h == pytest.approx(4.302653 * 0.2 / np.sqrt(3), rel=1e-5)  # t_{0.975, 2} * s / sqrt(n)
+    assert mean_ci([0.5]) == (0.5, 0.0)
+
+
+# ---- train → evaluate → robustness → plot → package → load ---------------------------------------------------------
+
+
+def test_train_writes_the_run_folder(tmp_path, capsys):
+    out = tmp_path / "run"
+    argv = ["train", "--algo", "hsac", "--env", ENV, "--timesteps", "200", "--seed", "3", "--out", str(out),
+            "--eval-freq", "100", "--eval-episodes", "2", "--env-kwarg", "horizon=40", "--no-progress-bar"]  # fmt: skip
+    for h in TINY_H:
+        argv += ["--hparam", h]
+    assert main(argv) == 0
+    files = {p.name for p in out.iterdir()}
+    assert {"model.zip", "0.monitor.csv", "evaluations.csv", "evaluations.npz", "config.yml", "command.txt", "run.json",
+            "tb", "checkpoint"} <= files  # fmt: skip
+    monitor = (out / "0.monitor.csv").read_text().splitlines()
+    assert monitor[1] == "r,l,t,is_success" and len(monitor) == 2 + 200 // 40
+    evals = read_evaluations(out / "evaluations.csv")
+    assert [r["timesteps"] for r in evals] == [100.0, 200.0]
+    assert np.load(out / "evaluations.npz")["timesteps"].tolist() == [100, 200]
+    resolved = yaml.safe_load((out / "config.yml").read_text())
+    assert resolved["hyperparams"]["policy_kwargs"] == {"net_arch": [16, 16]}
+    assert resolved["hyperparams"]["manager_learning_rate"] == 1e-4  # from zoo_configs/hsac.yml
+    assert resolved["env_kwargs"] == {"horizon": 40} and resolved["seed"] == 3
+    assert "--timesteps 200" in (out / "command.txt").read_text()
+    run = json.loads((out / "run.json").read_text())
+    assert run["status"] == "finished" and run["num_timesteps"] == 200 and run["final_eval"] == evals[-1]
+    assert list((out / "tb").rglob("events.out.tfevents.*"))
+    model = HierarchicalSAC.load(out / "model.zip")
+    assert model.policy.net_arch == [16, 16] and model.manager_period == 5
+    # the final evaluation is reproducible from the saved model
+    again = evaluate_success(model, __import__("gymnasium").make(ENV, horizon=40), 2, seed=10_000)
+    assert again["mean_return"] == pytest.approx(evals[-1]["mean_return"])
+    # a second identical call skips
+    capsys.readouterr()
+    assert main(argv) == 0
+    assert "already finished" in capsys.readouterr().out
+
+
+def test_resume_after_a_crash_continues_with_the_buffers(tmp_path):
+    out = tmp_path / "run"
+
+    def crash(row):
+        if row["timesteps"] == 200:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train("hsac", ENV, out, timesteps=400, hparams=TINY_H, env_kwargs=SHORT, eval_freq=100, eval_episodes=1,
+              on_evaluation=crash)  # fmt: skip
+    assert json.loads((out / "run.json").read_text())["status"] == "running"
+    assert json.loads((out / "checkpoint" / "state.json").read_text()) == {"num_timesteps": 200}
+    res = train("hsac", ENV, out, timesteps=400, hparams=TINY_H, env_kwargs=SHORT, eval_freq=100, eval_episodes=1)
+    assert not res.skipped and res.model is not None
+    assert res.model.num_timesteps == 400
+    # 199 from the checkpoint (SB3 stores a step's transition after the callbacks, so the checkpoint step's own
+    # transition is not in it, as with CheckpointCallback) + 200 new; without the loaded buffer it would be 200
+    assert res.model.replay_buffer.size() == 399
+    assert res.model.manager_buffer.size() > 200 // 5
+    assert [r["timesteps"] for r in res.evaluations] == [100.0, 200.0, 300.0, 400.0]
+    assert (out / "resume1_0.monitor.csv").is_file()
+    run = json.loads((out / "run.json").read_text())
+    assert run["segments"] == 2 and run["status"] == "finished"
+    # resuming a finished run trains nothing
+    assert train("hsac", ENV, out, timesteps=400, hparams=TINY_H, env_kwargs=SHORT).skipped
+
+
+def test_sweep_skips_finished_runs(swept, capsys):
+    stamp = {p: p.stat().st_mtime_ns for p in swept.rglob("model.zip") if p.parent.name != "checkpoint"}
+    assert len(stamp) == 4
+    rows = sweep(["hsac", "ddpg"], [ENV], [0, 1], swept, timesteps=200, hparams=TINY, env_kwargs=["horizon=40"])
+    assert [r["status"] for r in rows] == ["skipped"] * 4
+    assert {p: p.stat().st_mtime_ns for p in stamp} == stamp
+    assert "skip" in capsys.readouterr().out
+    ddpg = yaml.safe_load((run_dir(swept, "ddpg", ENV, 0) / "config.yml").read_text())
+    assert "NormalActionNoise" in ddpg["hyperparams"]["action_noise"]
+    with pytest.raises(cfg.ConfigError, match="'ppo' is not one of the sweep's algorithms"):
+        sweep(["sac"], [ENV], [0], swept, timesteps=10, hparams=["ppo:learning_rate=1"])
+
+
+def test_sweep_in_processes(tmp_path):
+    rows = sweep(["sac", "hddpg"], [ENV], [0], tmp_path, timesteps=60, jobs=2, hparams=TINY, env_kwargs=["horizon=30"],
+                 train_args={"eval_freq": 0, "eval_episodes": 1}, verbose=False)  # fmt: skip
+    assert [r["status"] for r in rows] == ["finished", "finished"], rows
+    for algo in ("sac", "hddpg"):
+        run = json.loads((run_dir(tmp_path, algo, ENV, 0) / "run.json").read_text())
+        assert run["num_timesteps"] == 60 and run["algo"] == algo
+        assert (run_dir(tmp_path, algo, ENV, 0) / "train.log").is_file()
+
+
+def test_evaluate_robustness_plot_package_load(swept, tmp_path, capsys):
+    run0 = run_dir(swept, "hsac", ENV, 0)
+    out_csv = tmp_path / "eval.csv"
+    assert main(["evaluate", str(run0), "--episodes", "3", "--out", str(out_csv)]) == 0
+    row = _csv(out_csv)[0]
+    model = HierarchicalSAC.load(run0 / "model.zip")
+    ref = evaluate_success(model, __import__("gymnasium").make(ENV, horizon=40), 3, seed=10_000)
+    assert float(row["mean_return"]) == pytest.approx(ref["mean_return"])
+    assert float(row["success_rate"]) == ref["success_rate"]
+    # stochastic actions give other returns than deterministic ones
+    assert main(["evaluate", str(run0), "--episodes", "3", "--stochastic", "--out", str(tmp_path / "s.json")]) == 0
+    assert json.loads((tmp_path / "s.json").read_text())[0]["mean_return"] != pytest.approx(ref["mean_return"])
+    # no simulator to push on the point mass: a clear error
+    with pytest.raises(SystemExit):
+        main(["evaluate", str(run0), "--force", "5"])
+    assert "exposes no `sim`" in capsys.readouterr().err
+
+    # robustness: Table 2 across the two seeds
+    rob = tmp_path / "rob"
+    assert main(["robustness", str(swept), "--force", "0", "--episodes", "2", "--out", str(rob)]) == 0
+    per_run = _csv(rob / "robustness_runs.csv")
+    agg = _csv(rob / "robustness.csv")
+    assert len(per_run) == 4 and {r["algo"] for r in agg} == {"hsac", "ddpg"}
+    for a in agg:
+        vals = [float(r["mean_return"]) for r in per_run if r["algo"] == a["algo"]]
+        m, h = mean_ci(vals)
+        assert float(a["return_mean"]) == pytest.approx(m) and float(a["return_ci95"]) == pytest.approx(h)
+        assert int(a["n_seeds"]) == 2
+    md = (rob / "robustness.md").read_text()
+    assert "| algorithm | 0 N |" in md and "| hsac |" in md and "| ddpg |" in md
+    assert json.loads((run0 / "robustness.json").read_text())  # cached per run
+
+    # plot: curves over both seeds, mean as computed by hand
+    fig = tmp_path / "fig"
+    assert main(["plot", str(swept), "--out", str(fig), "--robustness", str(rob / "robustness.csv")]) == 0
+    assert (fig / "learning_curves.png").stat().st_size > 10_000 and (fig / "robustness.png").stat().st_size > 5_000
+    curves = _csv(fig / "learning_curves.csv")
+    h100 = next(r for r in curves if r["algo"] == "hsac" and r["timesteps"] == "100")
+    by_hand = [read_evaluations(run_dir(swept, "hsac", ENV, s) / "evaluations.csv")[0]["mean_return"] for s in (0, 1)]
+    assert float(h100["return_mean"]) == pytest.approx(np.mean(by_hand)) and h100["n_seeds"] == "2"
+
+    # package (offline) and load back
+    pkg = tmp_path / "pkg"
+    assert main(["package", str(run0), "--out", str(pkg), "--episodes", "3", "--repo-id", "me/hsac-point"]) == 0
+    assert {p.name for p in pkg.iterdir()} >= {"model.zip", "config.json", "results.json", "README.md"}
+    results = json.loads((pkg / "results.json").read_text())
+    assert results["per_force"]["0.0"]["mean_return"] == pytest.approx(ref["mean_return"])
+    config = json.loads((pkg / "config.json").read_text())
+    assert config["algo"] == "hsac" and config["env"] == ENV and config["env_kwargs"] == {"horizon": 40}
+    from huggingface_hub import ModelCard
+
+    card = ModelCard.load(pkg / "README.md")
+    metrics = card.data.eval_results
+    assert {m.metric_type for m in metrics} == {"success_rate", "mean_reward"}
+    assert next(m for m in metrics if m.metric_type == "mean_reward").metric_value == pytest.approx(
+        round(ref["mean_return"], 4)
+    )
+    assert card.data.library_name == "stable-baselines3" and 'download("me/hsac-point")' in card.text
+    loaded = load_packaged(pkg)
+    assert isinstance(loaded, HierarchicalSAC)
+    obs = np.zeros(6, dtype=np.float32) + 0.3
+    a1, _ = loaded.predict(obs, episode_start=np.array([True]), deterministic=True)
+    a2, _ = model.predict(obs, episode_start=np.array([True]), deterministic=True)
+    np.testing.assert_array_equal(a1, a2)
