@@ -20,7 +20,8 @@ def zoo_run(tmp_path_factory):
     cmd = [sys.executable, "-m", "sb3_hier.zoo", "train", "--algo", "hsac", "--env", "sb3_hier/PointMassDense-v0",
            "-conf", str(ROOT / "zoo_configs" / "hsac.yml"), "-n", "300", "-f", str(logs), "--seed", "0",
            "--num-threads", "1", "--eval-freq", "150", "--eval-episodes", "2", "--env-kwargs", "horizon:50",
-           "-params", "learning_starts:50", "batch_size:16", "manager_batch_size:8", "policy_kwargs:dict(net_arch=[16])"]  # fmt: skip
+           "-params", "learning_starts:50", "batch_size:16", "manager_batch_size:8",
+           "policy_kwargs:dict(net_arch=[16])"]  # fmt: skip
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=logs)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return logs, proc.stdout
