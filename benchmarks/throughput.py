@@ -51,13 +51,69 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
     return HierarchicalSAC("MlpPolicy", env_id, **_goal_kwargs(env_id), **common)
 
 
-def time_learn(algo: str, env_id: str, args: argparse.Namespace, seed: int) -> float:
+class PhaseTimer:
+    """Accumulates wall time per named phase by wrapping methods of live objects (profiling without a profiler)."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    def wrap(self, obj: Any, method: str, phase: str) -> None:
+        original = getattr(obj, method)
+
+        def timed(*a: Any, **kw: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return original(*a, **kw)
+            finally:
+                self.seconds[phase] = self.seconds.get(phase, 0.0) + time.perf_counter() - t0
+
+        setattr(obj, method, timed)
+
+
+def instrument(model: Any) -> PhaseTimer:
+    """Time the hot paths of one learn() call: env step, action selection, updates, relabeling, buffers."""
+    import sb3_hier.common.hierarchy as hierarchy
+
+    timer = PhaseTimer()
+    env = model.get_env()
+    timer.wrap(env, "step", "env step")
+    timer.wrap(model, "_sample_action", "action selection")
+    timer.wrap(model, "_store_transition", "store transition")
+    timer.wrap(model.replay_buffer, "sample", "buffer sample")
+    if isinstance(model, HierarchicalSAC):
+        timer.wrap(model, "_worker_gradient_step", "worker update")
+        timer.wrap(model, "_manager_gradient_step", "manager update (incl. relabel)")
+        timer.wrap(model.manager_buffer, "sample", "buffer sample")
+        original = hierarchy.relabel_goals
+
+        def relabel(*a: Any, **kw: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return original(*a, **kw)
+            finally:
+                timer.seconds["relabeling"] = timer.seconds.get("relabeling", 0.0) + time.perf_counter() - t0
+
+        hierarchy.relabel_goals = relabel  # type: ignore[assignment]
+    else:
+        timer.wrap(model, "train", "worker update")
+    return timer
+
+
+def time_learn(algo: str, env_id: str, args: argparse.Namespace, seed: int) -> tuple[float, dict[str, float]]:
     model = make_model(algo, env_id, args, seed)
     model.learn(args.learning_starts + args.warmup)  # buffers past learning_starts, first updates done
+    timer = instrument(model) if args.profile else None
     start = time.perf_counter()
     model.learn(args.steps, reset_num_timesteps=False)
     elapsed = time.perf_counter() - start
-    return args.steps / elapsed
+    phases = {k: 1000 * v / args.steps for k, v in timer.seconds.items()} if timer else {}
+    if timer:
+        import sb3_hier.common.hierarchy as hierarchy
+        from sb3_hier.common.relabel import relabel_goals
+
+        hierarchy.relabel_goals = relabel_goals  # undo the instrumentation
+        phases["total"] = 1000 * elapsed / args.steps
+    return args.steps / elapsed, phases
 
 
 def main() -> None:
@@ -71,17 +127,20 @@ def main() -> None:
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
     parser.add_argument("--algos", nargs="+", default=["sac", "hsac"], choices=["sac", "hsac"])
+    parser.add_argument("--profile", action="store_true", help="also print ms per step spent in each phase")
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args()
     if args.threads:
         th.set_num_threads(args.threads)
 
     results: dict[str, list[float]] = {algo: [] for algo in args.algos}
+    profiles: dict[str, list[dict[str, float]]] = {algo: [] for algo in args.algos}
     for repeat in range(args.repeats):
         # interleave the algorithms so slow drifts of the machine hit both alike
         for algo in args.algos:
-            sps = time_learn(algo, args.env, args, seed=repeat)
+            sps, phases = time_learn(algo, args.env, args, seed=repeat)
             results[algo].append(sps)
+            profiles[algo].append(phases)
             print(f"repeat {repeat}  {algo:5s} {sps:7.1f} steps/s", flush=True)
 
     medians = {algo: statistics.median(v) for algo, v in results.items()}
@@ -89,6 +148,13 @@ def main() -> None:
     print(f"{'algo':6s} {'median steps/s':>15s} {'ms/step':>8s}  repeats")
     for algo, v in results.items():
         print(f"{algo:6s} {medians[algo]:15.1f} {1000 / medians[algo]:8.2f}  {', '.join(f'{x:.1f}' for x in v)}")
+    profile_medians: dict[str, dict[str, float]] = {}
+    if args.profile:
+        print("\nms per env step by phase (median over repeats; phases nest: relabeling is inside manager update)")
+        for algo, runs in profiles.items():
+            keys = list(runs[0])
+            profile_medians[algo] = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in keys}
+            print(f"  {algo}: " + ", ".join(f"{k} {v:.2f}" for k, v in profile_medians[algo].items()))
     if "sac" in medians and "hsac" in medians:
         ratio = medians["sac"] / medians["hsac"]
         print(f"HSAC wall time per step = {ratio:.2f} x SAC's")
@@ -104,6 +170,7 @@ def main() -> None:
             "torch_threads": th.get_num_threads(),
             "steps_per_s": results,
             "median_steps_per_s": medians,
+            "profile_ms_per_step": profile_medians,
             "commit": commit,
             "machine": platform.processor() or platform.machine(),
         }

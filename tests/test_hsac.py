@@ -328,3 +328,38 @@ def test_vec_normalize_is_refused_with_a_reason(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", env, **tiny_kwargs)
     with pytest.raises(ValueError, match="VecNormalize"):
         model.learn(10)
+
+
+def test_overlap_runs_the_same_updates_between_step_async_and_step_wait(tiny_kwargs):
+    calls = []
+
+    class Recording(DummyVecEnv):
+        def step_async(self, actions):
+            calls.append("async")
+            super().step_async(actions)
+
+        def step_wait(self):
+            calls.append("wait")
+            return super().step_wait()
+
+    plain = HierarchicalSAC("MlpPolicy", DummyVecEnv([_dense_env]), **tiny_kwargs).learn(200)
+    model = HierarchicalSAC("MlpPolicy", Recording([_dense_env]), overlap_updates_with_env=True, **tiny_kwargs)
+    original = model._train
+
+    def recorded_train(*args, **kwargs):
+        calls.append("train")
+        return original(*args, **kwargs)
+
+    model._train = recorded_train
+    model.learn(200)
+    # the same number of worker and manager updates as without overlap
+    assert model._n_updates == plain._n_updates and model._n_manager_updates == plain._n_manager_updates
+    # every round of updates ran inside an env step (after step_async, before step_wait), except the flush at the end
+    trains = [i for i, c in enumerate(calls) if c == "train"]
+    assert len(trains) == model._n_updates
+    for i in trains[:-1]:
+        assert calls[i - 1] == "async" and calls[i + 1] == "wait"
+    assert trains[-1] == len(calls) - 1
+    # the update content is SB3's: with overlap, actions were chosen one update earlier, so data differ slightly,
+    # but the first 50 warm-up transitions (random actions, same seed) are identical
+    np.testing.assert_array_equal(plain.replay_buffer.observations[:50], model.replay_buffer.observations[:50])

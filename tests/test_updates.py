@@ -110,3 +110,19 @@ def test_entropy_coefficient_errors():
         EntropyCoefficient(0.0, -1.0, 1e-3)
     with pytest.raises(ValueError, match="initial value"):
         EntropyCoefficient("auto_-1", -1.0, 1e-3)
+
+
+def test_fused_adam_equals_default_adam():
+    th.manual_seed(0)
+    a = th.nn.Sequential(th.nn.Linear(8, 32), th.nn.ReLU(), th.nn.Linear(32, 1))
+    b = copy.deepcopy(a)
+    opt_a = th.optim.Adam(a.parameters(), lr=1e-3)
+    opt_b = th.optim.Adam(b.parameters(), lr=1e-3, fused=True)
+    for _ in range(20):
+        x = th.randn(16, 8)
+        for net, opt in ((a, opt_a), (b, opt_b)):
+            opt.zero_grad()
+            (net(x) ** 2).mean().backward()
+            opt.step()
+    for p, q in zip(a.parameters(), b.parameters()):
+        th.testing.assert_close(p, q, rtol=1e-5, atol=1e-6)

@@ -31,6 +31,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
 from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition, intrinsic_reward, resolve_goal_config
@@ -143,6 +144,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         actions is below this (the seed's variant); ``None`` always takes the argmax, as HIRO.
     :param subgoal_tolerance: distance under which a sub-goal counts as reached in ``rollout/subgoal_reached``
         (default: 10% of ‖goal_range‖).
+    :param overlap_updates_with_env: run each round of gradient steps while the vec env computes the next step
+        (``step_async`` → updates → ``step_wait``) instead of after it. The action of that step is then chosen by
+        the networks from before the round (one update stale); the number and content of updates are unchanged.
+        It only saves time when the env steps in another process (``SubprocVecEnv``); off by default.
     :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
     :param replay_buffer_kwargs: its extra kwargs.
     :param optimize_memory_usage: SB3's memory-efficient worker buffer.
@@ -191,6 +196,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         relabel_samples: int = 8,
         relabel_threshold: float | None = None,
         subgoal_tolerance: float | None = None,
+        overlap_updates_with_env: bool = False,
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         optimize_memory_usage: bool = False,
@@ -247,6 +253,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.relabel_samples = relabel_samples
         self.relabel_threshold = relabel_threshold
         self.subgoal_tolerance = subgoal_tolerance
+        self.overlap_updates_with_env = overlap_updates_with_env
+        self._pending_training: tuple[int, int] | None = None
         if _init_setup_model:
             self._validate_configuration()
             self._setup_model()
@@ -526,6 +534,28 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         return logs
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        if self.overlap_updates_with_env:
+            # Deferred: _OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
+            previous = self._pending_training[0] if self._pending_training else 0
+            self._pending_training = (previous + gradient_steps, batch_size)
+            return
+        self._train(gradient_steps, batch_size)
+
+    def run_pending_training(self) -> None:
+        """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps)."""
+        if self._pending_training is None:
+            return
+        gradient_steps, batch_size = self._pending_training
+        self._pending_training = None
+        self._train(gradient_steps, batch_size)
+        self.policy.set_training_mode(False)  # back to acting mode for the next action selection
+
+    def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
+        if self.overlap_updates_with_env:
+            env = _OverlappedTrainingVecEnv(env, self)
+        return super().collect_rollouts(env, *args, **kwargs)
+
+    def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate(self._worker_optimizers())
         worker_logs = [
@@ -591,6 +621,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_goal_rng",
             "_subgoal_reached_buffer",
             "_relabel_rate_buffer",
+            "_pending_training",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
@@ -652,4 +683,25 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         reset_num_timesteps: bool = True,
         progress_bar: bool = False,
     ) -> SelfHierarchical:
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+        super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+        self.run_pending_training()  # the last deferred round, so learn() does exactly the updates SB3 would
+        return self
+
+
+class _OverlappedTrainingVecEnv(VecEnvWrapper):
+    """Runs the model's deferred gradient steps between ``step_async`` and ``step_wait`` of the wrapped vec env.
+
+    SB3's ``collect_rollouts`` calls ``env.step(actions)`` = ``step_async`` + ``step_wait``; with a
+    ``SubprocVecEnv`` the env then computes in its own process while this one does the updates.
+    """
+
+    def __init__(self, venv: VecEnv, model: HierarchicalOffPolicyAlgorithm) -> None:
+        super().__init__(venv)
+        self._model = model
+
+    def reset(self):  # type: ignore[override]
+        return self.venv.reset()
+
+    def step_wait(self):  # type: ignore[override]
+        self._model.run_pending_training()
+        return self.venv.step_wait()

@@ -21,7 +21,6 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
-from sb3_hier.common.critics import FusedCriticSACPolicy
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.updates import EntropyCoefficient
 
@@ -63,15 +62,11 @@ class HierarchicalPolicy(BasePolicy):
     :param worker_ent_coef: the worker's entropy coefficient (ignored by deterministic workers).
     :param manager_target_entropy: target entropy of a learned manager α (``"auto"`` = −goal_dim).
     :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
-    :param fused_critics: evaluate each level's twin critics as one batched ensemble
-        (:class:`~sb3_hier.common.critics.EnsembleCritic`: same function, fewer matmuls); ``False`` uses SB3's
-        ``ContinuousCritic`` as is.
     :param fused_optimizers: use torch's fused Adam kernel (same update rule as SB3's default Adam, one kernel for all
         parameters); ignored where ``optimizer_kwargs`` is given in ``manager_kwargs``/``worker_kwargs``.
     """
 
     worker_policy_class: type[BasePolicy] = SACPolicy
-    fused_worker_policy_class: type[BasePolicy] = FusedCriticSACPolicy
     manager: SACPolicy
     worker: Any  # SACPolicy or TD3Policy, per subclass
     manager_ent_coef: EntropyCoefficient
@@ -96,7 +91,6 @@ class HierarchicalPolicy(BasePolicy):
         worker_ent_coef: float | str = 0.2,
         manager_target_entropy: float | str = "auto",
         worker_target_entropy: float | str = "auto",
-        fused_critics: bool = True,
         fused_optimizers: bool = True,
     ) -> None:
         assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
@@ -113,7 +107,6 @@ class HierarchicalPolicy(BasePolicy):
         self.worker_ent_coef_init = worker_ent_coef
         self.manager_target_entropy = manager_target_entropy
         self.worker_target_entropy = worker_target_entropy
-        self.fused_critics = fused_critics
         self.fused_optimizers = fused_optimizers
         self._training_mode: bool | None = None
 
@@ -162,7 +155,6 @@ class HierarchicalPolicy(BasePolicy):
             worker_ent_coef=self.worker_ent_coef_init,
             manager_target_entropy=self.manager_target_entropy,
             worker_target_entropy=self.worker_target_entropy,
-            fused_critics=self.fused_critics,
             fused_optimizers=self.fused_optimizers,
         )
         return data

@@ -6,7 +6,6 @@ import torch as th
 from stable_baselines3.common.type_aliases import Schedule
 from stable_baselines3.td3.policies import TD3Policy
 
-from sb3_hier.common.critics import FusedCriticTD3Policy
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.updates import EntropyCoefficient
 
@@ -22,7 +21,6 @@ class HierarchicalDDPGPolicy(HierarchicalPolicy):
     """
 
     worker_policy_class = TD3Policy
-    fused_worker_policy_class = FusedCriticTD3Policy
 
     def __init__(self, *args, exploration_std: float = 0.1, **kwargs) -> None:
         kwargs.setdefault("worker_kwargs", {})

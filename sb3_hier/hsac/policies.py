@@ -5,7 +5,6 @@ from __future__ import annotations
 import torch as th
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
-from sb3_hier.common.critics import FusedCriticSACPolicy
 from sb3_hier.common.policies import HierarchicalPolicy
 
 
@@ -17,7 +16,6 @@ class HierarchicalSACPolicy(HierarchicalPolicy):
     """
 
     worker_policy_class = SACPolicy
-    fused_worker_policy_class = FusedCriticSACPolicy
 
     def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """log π_w(a | s ⊕ g) = log N(atanh a; μ, σ) − Σ log(1 − a²), for scaled actions a in [-1, 1].
