@@ -52,7 +52,9 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
 
 
 class PhaseTimer:
-    """Accumulates wall time per named phase by wrapping methods of live objects (profiling without a profiler)."""
+    """Accumulates time per named phase by wrapping methods of live objects (profiling without a profiler)."""
+
+    clock = time.perf_counter
 
     def __init__(self) -> None:
         self.seconds: dict[str, float] = {}
@@ -61,11 +63,11 @@ class PhaseTimer:
         original = getattr(obj, method)
 
         def timed(*a: Any, **kw: Any) -> Any:
-            t0 = time.perf_counter()
+            t0 = PhaseTimer.clock()
             try:
                 return original(*a, **kw)
             finally:
-                self.seconds[phase] = self.seconds.get(phase, 0.0) + time.perf_counter() - t0
+                self.seconds[phase] = self.seconds.get(phase, 0.0) + PhaseTimer.clock() - t0
 
         setattr(obj, method, timed)
 
@@ -87,11 +89,11 @@ def instrument(model: Any) -> PhaseTimer:
         original = hierarchy.relabel_goals
 
         def relabel(*a: Any, **kw: Any) -> Any:
-            t0 = time.perf_counter()
+            t0 = PhaseTimer.clock()
             try:
                 return original(*a, **kw)
             finally:
-                timer.seconds["relabeling"] = timer.seconds.get("relabeling", 0.0) + time.perf_counter() - t0
+                timer.seconds["relabeling"] = timer.seconds.get("relabeling", 0.0) + PhaseTimer.clock() - t0
 
         hierarchy.relabel_goals = relabel  # type: ignore[assignment]
     else:
@@ -103,9 +105,10 @@ def time_learn(algo: str, env_id: str, args: argparse.Namespace, seed: int) -> t
     model = make_model(algo, env_id, args, seed)
     model.learn(args.learning_starts + args.warmup)  # buffers past learning_starts, first updates done
     timer = instrument(model) if args.profile else None
-    start = time.perf_counter()
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
+    start = clock()
     model.learn(args.steps, reset_num_timesteps=False)
-    elapsed = time.perf_counter() - start
+    elapsed = clock() - start
     phases = {k: 1000 * v / args.steps for k, v in timer.seconds.items()} if timer else {}
     if timer:
         import sb3_hier.common.hierarchy as hierarchy
@@ -127,11 +130,20 @@ def main() -> None:
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
     parser.add_argument("--algos", nargs="+", default=["sac", "hsac"], choices=["sac", "hsac"])
+    parser.add_argument(
+        "--clock",
+        choices=["wall", "cpu"],
+        default="wall",
+        help="wall: real time (needs a quiet machine); cpu: this process's CPU time, robust when other jobs share the "
+        "cores (meaningful with --threads 1 and an in-process env)",
+    )
     parser.add_argument("--profile", action="store_true", help="also print ms per step spent in each phase")
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args()
     if args.threads:
         th.set_num_threads(args.threads)
+    if args.clock == "cpu":
+        PhaseTimer.clock = time.process_time  # type: ignore[assignment]
 
     results: dict[str, list[float]] = {algo: [] for algo in args.algos}
     profiles: dict[str, list[dict[str, float]]] = {algo: [] for algo in args.algos}
@@ -144,7 +156,8 @@ def main() -> None:
             print(f"repeat {repeat}  {algo:5s} {sps:7.1f} steps/s", flush=True)
 
     medians = {algo: statistics.median(v) for algo, v in results.items()}
-    print(f"\nenv={args.env} net={args.net_arch} batch={args.batch_size} torch_threads={th.get_num_threads()}")
+    threads = th.get_num_threads()
+    print(f"\nenv={args.env} net={args.net_arch} batch={args.batch_size} torch_threads={threads} clock={args.clock}")
     print(f"{'algo':6s} {'median steps/s':>15s} {'ms/step':>8s}  repeats")
     for algo, v in results.items():
         print(f"{algo:6s} {medians[algo]:15.1f} {1000 / medians[algo]:8.2f}  {', '.join(f'{x:.1f}' for x in v)}")
@@ -168,6 +181,7 @@ def main() -> None:
             "steps": args.steps,
             "repeats": args.repeats,
             "torch_threads": th.get_num_threads(),
+            "clock": args.clock,
             "steps_per_s": results,
             "median_steps_per_s": medians,
             "profile_ms_per_step": profile_medians,
