@@ -155,6 +155,13 @@ class Objective:
         """Run one trial; return its value (raises ``TrialPruned`` when pruned)."""
         if self.on_trial_start is not None:
             self.on_trial_start()
+        try:
+            return self._run(trial)
+        except KeyboardInterrupt:
+            trial.set_user_attr(INTERRUPTED_ATTR, True)
+            raise
+
+    def _run(self, trial: optuna.Trial) -> float:
         from sb3_hier.experiments.train import train
 
         hp = self.hyperparameters(trial)
@@ -201,9 +208,6 @@ class Objective:
             if res.model is not None:
                 _check_finite_weights(res.model, int(res.final["timesteps"]))
         except optuna.TrialPruned:
-            raise
-        except KeyboardInterrupt:
-            trial.set_user_attr(INTERRUPTED_ATTR, True)
             raise
         except Exception as e:
             text = f"{type(e).__name__}: {e}"

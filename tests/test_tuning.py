@@ -1,0 +1,146 @@
+"""The tuner end to end on the embedded SQLite default (no server): exports, best params back into ``train``, a
+diverging (NaN) trial recorded while the study goes on, resume, Ctrl-C keeps finished trials, single-process guard.
+
+Tiny budgets: PointMass with horizon 30, nets [16, 16], 200-300 steps per trial.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import threading
+import time
+from pathlib import Path
+
+import optuna
+import pytest
+import yaml
+from optuna.trial import TrialState
+
+from sb3_hier.tuning.study import TuneSettings, open_study, trial_counts, tune
+
+ENV = "sb3_hier/PointMass-v0"
+FIXED = {"policy_kwargs": {"net_arch": [16, 16]}, "learning_starts": 100, "buffer_size": 1000, "manager_buffer_size": 1000}
+
+
+def settings(out: Path, **kw) -> TuneSettings:
+    base = dict(
+        algo="hsac",
+        env=ENV,
+        n_trials=3,
+        timesteps=240,
+        out=str(out),
+        n_evaluations=2,
+        eval_episodes=2,
+        fixed=dict(FIXED),
+        env_kwargs={"horizon": 30},
+        startup_trials=2,
+    )
+    base.update(kw)
+    return TuneSettings(**base)  # type: ignore[arg-type]
+
+
+def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path):
+    s = settings(tmp_path / "study")
+    study = open_study(s, create=True)
+    # an enqueued trial whose intrinsic reward overflows: NaN in the critic targets, then in the actor's outputs
+    study.enqueue_trial({}, user_attrs={"hparams": {"intrinsic_reward_scale": 1e300}})
+    res = tune(s)
+    assert s.spec.kind == "sqlite" and (tmp_path / "study" / "study.db").is_file()
+    assert res.counts["done"] == 3 and res.counts["total"] == 3 and not res.interrupted
+    trials = optuna.load_study(study_name=s.name, storage=s.spec.url).trials
+    nan_trial = trials[0]
+    assert nan_trial.state == TrialState.FAIL
+    assert nan_trial.user_attrs["failure"].startswith("diverged:") and "nan" in nan_trial.user_attrs["failure"]
+    assert all(t.state in (TrialState.COMPLETE, TrialState.PRUNED) for t in trials[1:])  # the study went on
+    for t in trials[1:]:
+        assert set(t.intermediate_values) == {120, 240}  # reported at each evaluation
+    out = tmp_path / "study"
+    for name in ("trials.csv", "trials.md", "summary.json", "optimization_history.png", "best_hsac.yml"):
+        assert (out / name).is_file(), name
+    assert "diverged" in (out / "trials.md").read_text()
+
+    # the best-params file is a ready zoo_configs file that train() takes
+    best = yaml.safe_load((out / "best_hsac.yml").read_text())[ENV]
+    bt = optuna.load_study(study_name=s.name, storage=s.spec.url).best_trial
+    assert best["manager_period"] == bt.params["manager_period"]
+    assert best["gamma"] == pytest.approx(1 - bt.params["one_minus_gamma"])
+    assert best["policy_kwargs"] == "dict(net_arch=[16, 16])"
+    from sb3_hier.experiments.train import train
+
+    run = train("hsac", ENV, tmp_path / "retrain", timesteps=150, config=out / "best_hsac.yml", env_kwargs={"horizon": 30},
+                eval_freq=0, eval_episodes=1, checkpoint=False)  # fmt: skip
+    assert run.model.manager_period == bt.params["manager_period"]
+    assert run.model.gamma == pytest.approx(best["gamma"])
+
+    # resuming with a larger budget continues the same study (no new study, finished trials kept)
+    res2 = tune(settings(tmp_path / "study", n_trials=4), export=False)
+    assert res2.counts["done"] == 4 and res2.counts["total"] == 4
+
+
+def test_sqlite_refuses_a_second_process(tmp_path):
+    from sb3_hier.tuning.storage import ClaimLock
+
+    s = settings(tmp_path / "busy")
+    (tmp_path / "busy").mkdir()
+    holder = ClaimLock(s.spec, s.name)
+    assert holder.try_acquire()
+    try:
+        with pytest.raises(ValueError, match="another process is using this SQLite study"):
+            tune(s)
+    finally:
+        holder.close()
+
+
+def _sqlite_states(db: Path) -> list[str]:
+    """Trial states read from the SQLite file directly (no Optuna: it would create tables while the tuner does)."""
+    if not db.is_file():
+        return []
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1)
+    try:
+        return [row[0] for row in con.execute("SELECT state FROM trials ORDER BY number")]
+    except sqlite3.Error:
+        return []
+    finally:
+        con.close()
+
+
+def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, capsys):
+    """A real SIGINT to this process while trial 1 trains: the CLI returns 130, trial 0 is kept, trial 1 is marked
+    interrupted (not counted), and the same command continues the study to the requested number."""
+    from sb3_hier.tuning.cli import main
+
+    out = tmp_path / "int"
+    argv = ["--algo", "hsac", "--env", ENV, "--trials", "2", "--timesteps", "240", "--out", str(out),
+            "--n-evaluations", "2", "--eval-episodes", "2", "--env-kwarg", "horizon=30",
+            "--hparam", "policy_kwargs=dict(net_arch=[16, 16])", "--hparam", "learning_starts=100"]  # fmt: skip
+    done = threading.Event()
+
+    def interrupt_during_trial_1() -> None:
+        end = time.time() + 300
+        while time.time() < end and not done.is_set():
+            states = _sqlite_states(out / "study.db")
+            if len(states) >= 2 and states[1] == "RUNNING":
+                time.sleep(0.3)
+                os.kill(os.getpid(), signal.SIGINT)
+                return
+            time.sleep(0.1)
+
+    watcher = threading.Thread(target=interrupt_during_trial_1, daemon=True)
+    watcher.start()
+    try:
+        rc = main(argv)
+    finally:
+        done.set()
+        watcher.join()
+    assert rc == 130
+    assert "run the same command again to continue" in capsys.readouterr().err
+    s = settings(out, n_trials=2)
+    trials = optuna.load_study(study_name=s.name, storage=s.spec.url).trials
+    assert trials[0].state == TrialState.COMPLETE  # kept
+    assert trials[1].state == TrialState.FAIL and trials[1].user_attrs.get("interrupted")
+    assert (out / "trials.csv").is_file()  # exports of what was finished
+    assert main(argv) == 0  # resume: the interrupted slot is rerun
+    c = trial_counts(optuna.load_study(study_name=s.name, storage=s.spec.url))
+    assert c["done"] == 2 and c["complete"] + c["pruned"] == 2 and c["running"] == 0 and c["total"] == 3
