@@ -144,3 +144,48 @@ def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, cap
     assert main(argv) == 0  # resume: the interrupted slot is rerun
     c = trial_counts(optuna.load_study(study_name=s.name, storage=s.spec.url))
     assert c["done"] == 2 and c["complete"] + c["pruned"] == 2 and c["running"] == 0 and c["total"] == 3
+
+
+class FakeObjective:
+    """A cheap objective for storage mechanics: samples the real search space, sleeps a little, returns a number."""
+
+    def __init__(self) -> None:
+        self.on_trial_start = None
+
+    def __call__(self, trial: optuna.Trial) -> float:
+        if self.on_trial_start is not None:
+            self.on_trial_start()
+        from sb3_hier.tuning.spaces import search_space
+
+        search_space("hsac").sample(trial, 2, 1, None)
+        time.sleep(0.05)
+        return float(trial.params["learning_rate"])
+
+
+def run_threads(s: TuneSettings, n_workers: int) -> list[int]:
+    """``n_workers`` workers (threads, each with its own storage connection and claim lock) on one study."""
+    from sb3_hier.tuning.study import run_worker
+
+    open_study(s, create=True)
+    ran = [0] * n_workers
+
+    def work(i: int) -> None:
+        ran[i] = run_worker(s, i, objective=FakeObjective())
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(n_workers)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return ran
+
+
+def test_journal_storage_workers_claim_exactly_n_trials(tmp_path):
+    s = settings(tmp_path, storage=str(tmp_path / "study.log"), n_trials=12, sampler="random")
+    assert s.spec.kind == "journal"
+    ran = run_threads(s, 4)
+    study = optuna.load_study(study_name=s.name, storage=optuna.storages.JournalStorage(
+        optuna.storages.journal.JournalFileBackend(str(tmp_path / "study.log"))))  # fmt: skip
+    assert sum(ran) == 12 and len(study.trials) == 12
+    assert all(t.state == TrialState.COMPLETE for t in study.trials)
+    assert sum(r > 0 for r in ran) >= 2

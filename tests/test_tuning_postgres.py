@@ -125,3 +125,15 @@ def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path
     assert retries[0].state in (TrialState.COMPLETE, TrialState.PRUNED) and retries[0].params == killed_params
     assert res.counts["done"] == 2 and res.counts["running"] == 0 and res.counts["waiting"] == 0
     assert res.counts["total"] == 3  # the killed trial, one new trial, the retry
+
+
+def test_many_workers_claim_exactly_n_trials_under_the_advisory_lock(pg_url, tmp_path):
+    """Storage mechanics only (a cheap objective): 4 concurrent workers, 16 trials, never one more."""
+    from test_tuning import run_threads
+
+    name = f"lock-{uuid.uuid4().hex[:8]}"
+    s = settings(tmp_path, pg_url, name, n_trials=16, sampler="random")
+    ran = run_threads(s, 4)
+    trials = _trials(name, pg_url)
+    assert sum(ran) == 16 and len(trials) == 16
+    assert all(t.state == TrialState.COMPLETE for t in trials)

@@ -12,7 +12,8 @@
 
 Claim lock: deciding "one more trial is needed" and creating it must be atomic across workers, else two workers
 that both see ``N - 1`` finished trials start one each. PostgreSQL: a session advisory lock; journal/SQLite: an
-``flock`` on ``<file>.lock``. Both are released by the OS/server when a worker dies.
+``flock`` on ``<file>.claim.lock`` (not ``<file>.lock``: that is Optuna's journal lock file).
+Both are released by the OS/server when a worker dies.
 """
 
 from __future__ import annotations
@@ -61,10 +62,10 @@ class StorageSpec:
     def lock_path(self) -> Path | None:
         """The file whose ``flock`` serialises claims (SQLite, journal)."""
         if self.kind == "journal":
-            return Path(self.url + ".lock")
+            return Path(self.url + ".claim.lock")
         if self.kind == "sqlite":
             path = self.url.removeprefix("sqlite:///")
-            return None if path in ("", ":memory:") else Path(path + ".lock")
+            return None if path in ("", ":memory:") else Path(path + ".claim.lock")
         return None
 
 

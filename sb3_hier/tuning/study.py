@@ -238,11 +238,13 @@ def open_study(s: TuneSettings, worker: int = 0, create: bool = False) -> optuna
     )
 
 
-def run_worker(s: TuneSettings, worker: int = 0) -> int:
+def run_worker(s: TuneSettings, worker: int = 0, objective: Any = None) -> int:
     """One worker: run trials of the study until ``n_trials`` are done. Returns the number of trials it ran.
 
     :param s: settings.
     :param worker: worker index.
+    :param objective: the objective (default: an :class:`~sb3_hier.tuning.objective.Objective` of ``s``); its
+        ``on_trial_start`` attribute is set to the lock release.
     """
     import torch as th
 
@@ -250,7 +252,7 @@ def run_worker(s: TuneSettings, worker: int = 0) -> int:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     spec = s.spec
     study = open_study(s, worker)
-    objective = Objective(
+    objective = objective or Objective(
         s.algo,
         s.env,
         s.out,
