@@ -158,7 +158,7 @@ class FakeObjective:
         from sb3_hier.tuning.spaces import search_space
 
         search_space("hsac").sample(trial, 2, 1, None)
-        time.sleep(0.05)
+        time.sleep(0.001)
         return float(trial.params["learning_rate"])
 
 

@@ -8,7 +8,7 @@
   (:class:`optuna.storages.RetryHeartbeatStaleTrialCallback`).
 - ``path.log`` / ``path.journal`` (or ``journal:path``): :class:`optuna.storages.journal.JournalStorage` on a file,
   for several processes on one machine (or a shared file system) without a database server. Optuna has no heartbeat
-  for journals: a killed worker's trial stays RUNNING (it does not count towards ``--trials``).
+  for journals: a killed worker's trial stays RUNNING and keeps its slot (Optuna cannot tell it from a live one).
 
 Claim lock: deciding "one more trial is needed" and creating it must be atomic across workers, else two workers
 that both see ``N - 1`` finished trials start one each. PostgreSQL: a session advisory lock; journal/SQLite: an
