@@ -43,9 +43,15 @@ def run_one(algo: str, env_id: str, seed: int, args: dict[str, Any]) -> list[dic
         model.learn(args["eval_freq"], reset_num_timesteps=False)
         result = evaluate_success(model, env_id, n_episodes=args["eval_episodes"], seed=10_000)
         train_success = sum(model.ep_success_buffer) / max(len(model.ep_success_buffer), 1)
-        row = {"algo": algo, "seed": seed, "timesteps": model.num_timesteps, "wall_s": round(time.perf_counter() - start, 1),
-               "success_rate": result["success_rate"], "mean_return": result["mean_return"],
-               "train_success_rate": round(train_success, 3)}
+        row = {
+            "algo": algo,
+            "seed": seed,
+            "timesteps": model.num_timesteps,
+            "wall_s": round(time.perf_counter() - start, 1),
+            "success_rate": result["success_rate"],
+            "mean_return": result["mean_return"],
+            "train_success_rate": round(train_success, 3),
+        }
         print(json.dumps(row), flush=True)
         rows.append(row)
     return rows
@@ -62,7 +68,9 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
     for algo in sorted({r["algo"] for r in rows}):
         steps = sorted({r["timesteps"] for r in rows if r["algo"] == algo})
         for ax, key in zip(axes, ("success_rate", "mean_return")):
-            values = np.array([[r[key] for r in rows if r["algo"] == algo and r["timesteps"] == s] for s in steps], dtype=object)
+            values = np.array(
+                [[r[key] for r in rows if r["algo"] == algo and r["timesteps"] == s] for s in steps], dtype=object
+            )
             mean = np.array([np.mean(v) for v in values])
             low = np.array([np.min(v) for v in values])
             high = np.array([np.max(v) for v in values])
@@ -92,24 +100,42 @@ def main() -> None:
     parser.add_argument("--net-arch", type=int, nargs="+", default=[64, 64])
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--out", type=Path, default=Path("docs/results/pointmass"))
+    parser.add_argument(
+        "--from-log",
+        type=Path,
+        default=None,
+        help="do not train: rebuild CSV, summary and plot from the JSON lines a previous run printed",
+    )
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    config = {k: v for k, v in vars(args).items() if k not in ("out",)}
+    config = {k: v for k, v in vars(args).items() if k not in ("out", "from_log")}
     runs = [(algo, seed) for seed in args.seeds for algo in args.algos]
     rows: list[dict[str, Any]] = []
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(run_one, algo, args.env, seed, config) for algo, seed in runs]
-        for future in futures:
-            rows.extend(future.result())
+    if args.from_log is not None:
+        for line in args.from_log.read_text().splitlines():
+            if line.startswith("{") and '"timesteps"' in line and '"algo"' in line:
+                rows.append(json.loads(line))
+    else:
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            futures = [pool.submit(run_one, algo, args.env, seed, config) for algo, seed in runs]
+            for future in futures:
+                rows.extend(future.result())
     with open(args.out / "curves.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     final = {}
     for algo in args.algos:
-        last = [r for r in rows if r["algo"] == algo and r["timesteps"] == max(x["timesteps"] for x in rows)]
-        final[algo] = {"final_success_mean": sum(r["success_rate"] for r in last) / len(last),
-                       "final_success_per_seed": [r["success_rate"] for r in last]}
+        mine = [r for r in rows if r["algo"] == algo]
+        if not mine:
+            continue
+        last = [r for r in mine if r["timesteps"] == max(x["timesteps"] for x in mine)]
+        final[algo] = {
+            "final_timesteps": last[0]["timesteps"],
+            "final_success_mean": sum(r["success_rate"] for r in last) / len(last),
+            "final_success_per_seed": {r["seed"]: r["success_rate"] for r in last},
+            "seeds": sorted({r["seed"] for r in mine}),
+        }
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     summary = {"config": {**config, "out": str(args.out)}, "final": final, "commit": commit}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
