@@ -64,10 +64,10 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     for algo in sorted({r["algo"] for r in rows}):
         steps = sorted({r["timesteps"] for r in rows if r["algo"] == algo})
-        for ax, key in zip(axes, ("success_rate", "mean_return")):
+        for ax, key in zip(axes, ("success_rate", "mean_return", "train_success_rate")):
             values = np.array(
                 [[r[key] for r in rows if r["algo"] == algo and r["timesteps"] == s] for s in steps], dtype=object
             )
@@ -79,6 +79,7 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
             ax.fill_between(steps, low, high, alpha=0.2)
     axes[0].set_ylabel("evaluation success rate")
     axes[1].set_ylabel("evaluation return")
+    axes[2].set_ylabel("training-episode success (last 100, stochastic)")
     for ax in axes:
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
