@@ -362,6 +362,8 @@ def tune(settings: TuneSettings, export: bool = True) -> TuneResult:
             )
     start = time.perf_counter()
     interrupted = False
+    study: optuna.Study | None = None
+    c: dict[str, int] = {}
     try:
         study = open_study(settings, create=True)
         if guard is not None:
@@ -393,7 +395,7 @@ def tune(settings: TuneSettings, export: bool = True) -> TuneResult:
             files, best = export_study(study, settings, wall_seconds=time.perf_counter() - start)
     except KeyboardInterrupt:
         interrupted = True
-        c, files, best = trial_counts(study), {}, None
+        c, files, best = (trial_counts(study) if study is not None else c), {}, None
     finally:
         if guard is not None:
             guard.close()
