@@ -104,3 +104,25 @@ def test_cli_errors_name_argument_and_choices(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["--algo", "hsac", *base, "--hparam", "manager_periodd=3"])
     assert "manager_periodd" in capsys.readouterr().err
+
+
+def test_pruners_samplers_and_setting_errors(tmp_path):
+    from sb3_hier.tuning.study import TuneSettings, check_settings, make_pruner, make_sampler
+
+    assert isinstance(make_pruner("median", 1000, 4, 5), optuna.pruners.MedianPruner)
+    assert isinstance(make_pruner("hyperband", 1000, 4, 5), optuna.pruners.HyperbandPruner)
+    assert isinstance(make_pruner("none", 1000, 4, 5), optuna.pruners.NopPruner)
+    assert isinstance(make_sampler("tpe", 0, 5), optuna.samplers.TPESampler)
+    assert isinstance(make_sampler("random", 0, 5), optuna.samplers.RandomSampler)
+    with pytest.raises(ValueError, match=r"--pruner 'asha': valid: median, hyperband, none"):
+        make_pruner("asha", 1000, 4, 5)
+    base = dict(algo="hsac", env="sb3_hier/PointMass-v0", n_trials=2, timesteps=100, out=str(tmp_path))
+    for bad, match in [
+        ({"n_trials": 0}, r"--trials 0: must be an integer >= 1"),
+        ({"n_evaluations": 101}, r"--n-evaluations 101: must be an integer in 1..--timesteps \(100\)"),
+        ({"sampler": "cmaes"}, r"--sampler 'cmaes': valid: tpe, random"),
+        ({"env": "Nope-v0"}, r"--env 'Nope-v0'"),
+        ({"fixed": {"ent_coeff": 0.1}}, r"unknown hyperparameter 'ent_coeff'"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            check_settings(TuneSettings(**{**base, **bad}))  # type: ignore[arg-type]
