@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import signal
 import sqlite3
+import sys
 import threading
 import time
 from pathlib import Path
@@ -21,6 +22,7 @@ from optuna.trial import TrialState
 from sb3_hier.tuning.study import TuneSettings, open_study, trial_counts, tune
 
 ENV = "sb3_hier/PointMass-v0"
+ROOT = Path(__file__).resolve().parents[1]
 FIXED = {"policy_kwargs": {"net_arch": [16, 16]}, "learning_starts": 100, "buffer_size": 1000, "manager_buffer_size": 1000}
 
 
@@ -189,3 +191,23 @@ def test_journal_storage_workers_claim_exactly_n_trials(tmp_path):
     assert sum(ran) == 12 and len(study.trials) == 12
     assert all(t.state == TrialState.COMPLETE for t in study.trials)
     assert sum(r > 0 for r in ran) >= 2
+
+
+def test_rl_zoo3_optimize_runs_our_sampler(tmp_path, monkeypatch):
+    """rl-zoo3's own ``--optimize`` loop with the hsac sampler registered by ``register_with_rl_zoo3``."""
+    from rl_zoo3.train import train as zoo_train
+
+    from sb3_hier.tuning import register_with_rl_zoo3
+    from sb3_hier.zoo import register
+
+    register()
+    register_with_rl_zoo3()
+    monkeypatch.chdir(tmp_path)
+    argv = ["zoo", "--algo", "hsac", "--env", ENV, "-conf", str(ROOT / "zoo_configs" / "hsac.yml"), "-optimize",
+            "--n-trials", "1", "--n-timesteps", "200", "--n-evaluations", "1", "--eval-episodes", "1", "-f", "logs",
+            "--sampler", "random", "--pruner", "none", "-params", "learning_starts:100", "buffer_size:1000",
+            "--env-kwargs", "horizon:30"]  # fmt: skip
+    monkeypatch.setattr(sys, "argv", argv)
+    zoo_train()
+    reports = list((tmp_path / "logs" / "hsac").glob("report_*.csv"))
+    assert reports and "params_manager_period" in reports[0].read_text()
