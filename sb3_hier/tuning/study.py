@@ -13,9 +13,12 @@ from __future__ import annotations
 
 import logging
 import multiprocessing as mp
+import os
+import socket
 import sys
 import time
 import warnings
+import zlib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -230,9 +233,13 @@ def open_study(s: TuneSettings, worker: int = 0, create: bool = False) -> optuna
                         f"--study-name {s.name!r}: the study in {s.spec.display} was created for --{k} {attrs.get(k)!r}, "
                         f"not {mine[k]!r}; pick another --study-name"
                     )
-    # a different sampler seed per worker and per resume, so parallel workers and resumed runs do not repeat trials
+    # a different sampler seed per worker and per resume, so parallel workers and resumed runs do not repeat trials;
+    # on shared storages also per machine and process (several invocations may start at the same trial count)
     probe = optuna.load_study(study_name=s.name, storage=storage)
     seed = s.seed * 100_003 + 1009 * worker + len(probe.get_trials(deepcopy=False))
+    if s.spec.multi_process:
+        seed += zlib.crc32(f"{socket.gethostname()}:{os.getpid()}".encode())
+    seed %= 2**31
     return optuna.load_study(
         study_name=s.name, storage=storage, sampler=make_sampler(s.sampler, seed, s.startup_trials), pruner=pruner
     )
