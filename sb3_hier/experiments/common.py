@@ -66,6 +66,17 @@ def git_commit(path: str | Path | None = None) -> str | None:
     return out.stdout.strip() or None if out.returncode == 0 else None
 
 
+def git_dirty(path: str | Path | None = None) -> bool | None:
+    """True when the checkout holding ``path`` (default: this package) has uncommitted changes under ``sb3_hier/``."""
+    where = Path(path) if path is not None else Path(__file__).resolve().parents[1]
+    cmd = ["git", "status", "--porcelain", "--", "."]
+    try:
+        out = subprocess.run(cmd, cwd=where, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return bool(out.stdout.strip()) if out.returncode == 0 else None
+
+
 def make_env(
     env_id: str,
     env_kwargs: dict[str, Any] | None = None,

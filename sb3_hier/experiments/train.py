@@ -39,6 +39,7 @@ from sb3_hier.experiments.common import (
     RUN_FILE,
     TB_DIR,
     git_commit,
+    git_dirty,
     make_env,
 )
 
@@ -371,6 +372,7 @@ def train(
         "status": "running",
         "segments": segment + 1,
         "git_commit": git_commit(),
+        "git_dirty": git_dirty(),  # uncommitted changes in sb3_hier/ when the run started
         "versions": _versions(),
     }
     (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
