@@ -220,6 +220,10 @@ def add_commands(sub: Any) -> None:
     k.add_argument("--threads", type=int, default=1)
     k.set_defaults(func=cmd_package)
 
+    from sb3_hier.tuning.cli import add_tune_parser  # issue 5: `sb3-hier tune`, see docs/tuning.md
+
+    add_tune_parser(sub)
+
 
 #: the verbs whose errors are user errors (printed as one line, exit code 2)
 USER_ERRORS = (ConfigError, FileNotFoundError, ValueError)
