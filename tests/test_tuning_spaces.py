@@ -126,3 +126,11 @@ def test_pruners_samplers_and_setting_errors(tmp_path):
     ]:
         with pytest.raises(ValueError, match=match):
             check_settings(TuneSettings(**{**base, **bad}))  # type: ignore[arg-type]
+
+
+def test_sb3_hier_tune_subcommand(capsys):
+    from sb3_hier.__main__ import main
+
+    with pytest.raises(SystemExit) as e:
+        main(["tune", "--algo", "td3", "--env", "sb3_hier/PointMass-v0", "--trials", "1", "--timesteps", "10"])
+    assert e.value.code == 2 and "--algo 'td3'" in capsys.readouterr().err
