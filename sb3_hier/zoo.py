@@ -23,9 +23,10 @@ ZOO_ALGOS = ("hsac", "hddpg")
 
 
 def register(samplers: dict[str, Callable[..., dict[str, Any]]] | None = None) -> None:
-    """Make rl-zoo3 know sb3_hier: algorithms in ``rl_zoo3.utils.ALGOS`` and env ids in gymnasium's registry.
+    """Make rl-zoo3 know sb3_hier: algorithms in ``rl_zoo3.utils.ALGOS``, env ids in gymnasium's registry, and the
+    hsac/hddpg Optuna samplers (and converters) in rl-zoo3's ``HYPERPARAMS_SAMPLER`` so ``--optimize`` works.
 
-    :param samplers: optional Optuna samplers per algorithm name, put into rl-zoo3's ``HYPERPARAMS_SAMPLER``.
+    :param samplers: optional extra Optuna samplers per algorithm name, put into rl-zoo3's ``HYPERPARAMS_SAMPLER``.
     """
     import rl_zoo3
     import rl_zoo3.utils
@@ -36,6 +37,9 @@ def register(samplers: dict[str, Callable[..., dict[str, Any]]] | None = None) -
     for name in ZOO_ALGOS:
         rl_zoo3.utils.ALGOS[name] = ALGOS[name]
         rl_zoo3.ALGOS[name] = ALGOS[name]
+    from sb3_hier.tuning import register_with_rl_zoo3
+
+    register_with_rl_zoo3()
     if samplers:
         import rl_zoo3.hyperparams_opt
 
