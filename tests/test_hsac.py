@@ -259,7 +259,22 @@ def test_logging_keys(tiny_kwargs):
 def test_progress_bar(tiny_kwargs):
     pytest.importorskip("tqdm")
     pytest.importorskip("rich")
-    HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs).learn(60, progress_bar=True)
+    from stable_baselines3.common.callbacks import ProgressBarCallback
+
+    seen = []
+    original = ProgressBarCallback._on_step
+
+    def spy(self):
+        seen.append(self.pbar.n)
+        return original(self)
+
+    ProgressBarCallback._on_step = spy
+    try:
+        model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs).learn(60, progress_bar=True)
+    finally:
+        ProgressBarCallback._on_step = original
+    # the bar was driven once per env step and the run completed
+    assert len(seen) == 60 and model.num_timesteps == 60
 
 
 def test_seeded_runs_are_reproducible(tiny_kwargs):

@@ -10,17 +10,11 @@ import shlex
 import sys
 from typing import Any
 
-from sb3_hier.experiments.config import ALGOS, ConfigError, parse_value
+from sb3_hier.experiments.config import ALGOS, ConfigError, parse_key_values
 
 
 def _kv(items: list[str] | None, flag: str) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"{flag} {item!r}: expected key=value")
-        out[key.strip()] = parse_value(value.strip())
-    return out
+    return parse_key_values(items, flag)
 
 
 def _threads(args: argparse.Namespace) -> None:

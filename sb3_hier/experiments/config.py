@@ -164,20 +164,33 @@ def parse_value(text: str) -> Any:
         return text
 
 
+def parse_key_values(items: Iterable[str] | None, flag: str, example: str = "") -> dict[str, Any]:
+    """Parse ``key=value`` command-line strings (``--hparam``, ``--env-kwarg``), values with :func:`parse_value`.
+
+    :param items: the strings (``None`` = none).
+    :param flag: the option's name, for the message.
+    :param example: an example item shown in the message.
+    :raises ConfigError: on a malformed item.
+    """
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            hint = f", e.g. {example}" if example else ""
+            raise ConfigError(f"{flag} {item!r}: expected key=value{hint}")
+        out[key] = parse_value(value.strip())
+    return out
+
+
 def parse_overrides(items: Iterable[str], algo: str) -> dict[str, Any]:
-    """Parse ``key=value`` strings (``--hparam``) with :func:`parse_value`.
+    """Parse ``--hparam key=value`` strings and check the keys against the algorithm.
 
     :param items: the strings.
     :param algo: algorithm name (keys are checked against it).
     :raises ConfigError: on a malformed item or an unknown key.
     """
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise ConfigError(f"--hparam {item!r}: expected key=value, e.g. learning_rate=1e-4")
-        out[key] = parse_value(value.strip())
+    out = parse_key_values(items, "--hparam", example="learning_rate=1e-4")
     check_keys(algo, out, source="--hparam")
     return out
 

@@ -43,17 +43,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _kv(items: list[str], flag: str, algo: str | None = None) -> dict[str, Any]:
-    from sb3_hier.experiments.config import ConfigError, parse_overrides, parse_value
+    from sb3_hier.experiments.config import parse_key_values, parse_overrides
 
     if algo is not None:
         return parse_overrides(items, algo)
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ConfigError(f"{flag} {item!r}: expected key=value")
-        out[key.strip()] = parse_value(value.strip())
-    return out
+    return parse_key_values(items, flag)
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
