@@ -1,16 +1,20 @@
-"""Training throughput: env steps/s during ``learn()`` of HierarchicalSAC vs SB3 SAC, measured side by side.
+"""Training throughput: env steps/s during ``learn()`` of HierarchicalSAC vs SB3 SAC (and sbx SAC), side by side.
 
-Both algorithms get the same env, network sizes, batch size and gradient steps (one worker step per env step, as
-SB3 SAC); each repeat times ``learn()`` after a warm-up that fills the buffers past ``learning_starts``. Prints a
-table of medians over the repeats and the HSAC/SAC wall-time-per-step ratio, and writes JSON with ``--out``.
+All algorithms get the same env, network sizes, batch size and gradient steps (one worker step per env step, as
+SB3 SAC); each repeat times ``learn()`` after a warm-up that fills the buffers past ``learning_starts`` (and, for
+sbx, compiles its jitted update). Prints a table of medians over the repeats and the wall-time-per-step ratios, and
+writes JSON with ``--out``. ``sbx`` (the JAX port of SB3, ``pip install -e ".[bench]"``) is timed when installed.
 
     python benchmarks/throughput.py                       # point-mass env, 256x256, 3 repeats
     python benchmarks/throughput.py --env Pendulum-v1 --steps 1000 --repeats 5 --out docs/results/throughput.json
+    python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --env-kwarg controller=OSC_POSE --algos sac hsac sbx
+    python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --subproc --algos hsac hsac-overlap
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import platform
 import statistics
@@ -22,21 +26,34 @@ from typing import Any
 import gymnasium as gym
 import torch as th
 from stable_baselines3 import SAC
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
+from sb3_hier.experiments.config import parse_key_values
 
 
-def _goal_kwargs(env_id: str) -> dict[str, Any]:
-    env = gym.make(env_id)
-    if getattr(env.unwrapped, "goal_spec", None) is not None:
-        return {}
-    # an env without a goal spec (e.g. Pendulum): sub-goals on every observation dim
-    n = env.observation_space.shape[0]
-    return {"goal_dims": list(range(n)), "goal_range": 1.0}
+ALGOS = ["sac", "hsac", "hsac-overlap", "sbx"]
+
+
+def _goal_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        if getattr(env.unwrapped, "goal_spec", None) is not None:
+            return {}
+        # an env without a goal spec (e.g. Pendulum): sub-goals on every observation dim
+        n = env.observation_space.shape[0]
+        return {"goal_dims": list(range(n)), "goal_range": 1.0}
+    finally:
+        env.close()
 
 
 def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
+    # one env object per model, built the same way for every algorithm; a SubprocVecEnv runs the simulator in a
+    # second process, which is what lets hsac-overlap hide env time behind the gradient step
+    vec_env_cls = SubprocVecEnv if args.subproc else DummyVecEnv
+    env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=args.env_kwargs, vec_env_cls=vec_env_cls)
     common = dict(
         learning_starts=args.learning_starts,
         batch_size=args.batch_size,
@@ -47,8 +64,13 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
         verbose=0,
     )
     if algo == "sac":
-        return SAC("MlpPolicy", env_id, ent_coef=0.2, **common)
-    return HierarchicalSAC("MlpPolicy", env_id, **_goal_kwargs(env_id), **common)
+        return SAC("MlpPolicy", env, ent_coef=0.2, **common)
+    if algo == "sbx":
+        from sbx import SAC as SbxSAC
+
+        return SbxSAC("MlpPolicy", env, ent_coef=0.2, **common)
+    goal_kwargs = _goal_kwargs(env_id, args.env_kwargs)
+    return HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=algo == "hsac-overlap", **goal_kwargs, **common)
 
 
 class PhaseTimer:
@@ -78,10 +100,15 @@ def instrument(model: Any) -> PhaseTimer:
 
     timer = PhaseTimer()
     env = model.get_env()
-    timer.wrap(env, "step", "env step")
+    # step_async + step_wait rather than step: with overlap_updates_with_env the updates run between the two, and
+    # what is left in step_wait is the env time the updates did not hide
+    timer.wrap(env, "step_async", "env step")
+    timer.wrap(env, "step_wait", "env step")
     timer.wrap(model, "_sample_action", "action selection")
     timer.wrap(model, "_store_transition", "store transition")
     timer.wrap(model.replay_buffer, "sample", "buffer sample")
+    if not isinstance(model, SAC | HierarchicalSAC):
+        return timer  # sbx: its update is one jitted call inside train(); only env and buffers are comparable
     if isinstance(model, HierarchicalSAC):
         timer.wrap(model, "_worker_gradient_step", "worker update")
         timer.wrap(model, "_manager_gradient_step", "manager update (incl. relabel)")
@@ -109,6 +136,7 @@ def time_learn(algo: str, env_id: str, args: argparse.Namespace, seed: int) -> t
     start = clock()
     model.learn(args.steps, reset_num_timesteps=False)
     elapsed = clock() - start
+    model.get_env().close()
     phases = {k: 1000 * v / args.steps for k, v in timer.seconds.items()} if timer else {}
     if timer:
         import sb3_hier.common.hierarchy as hierarchy
@@ -129,7 +157,15 @@ def main() -> None:
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
-    parser.add_argument("--algos", nargs="+", default=["sac", "hsac"], choices=["sac", "hsac"])
+    parser.add_argument(
+        "--algos",
+        nargs="+",
+        default=None,
+        choices=ALGOS,
+        help="default: sac hsac, plus sbx when sbx-rl is installed; hsac-overlap = overlap_updates_with_env=True",
+    )
+    parser.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make kwargs")
+    parser.add_argument("--subproc", action="store_true", help="run the env in a SubprocVecEnv (default DummyVecEnv)")
     parser.add_argument(
         "--clock",
         choices=["wall", "cpu"],
@@ -140,6 +176,11 @@ def main() -> None:
     parser.add_argument("--profile", action="store_true", help="also print ms per step spent in each phase")
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args()
+    args.env_kwargs = parse_key_values(args.env_kwarg, "--env-kwarg")
+    if args.subproc and args.clock == "cpu":
+        parser.error("--subproc with --clock cpu would not count the env process's time: use --clock wall")
+    if args.algos is None:
+        args.algos = ["sac", "hsac"] + (["sbx"] if importlib.util.find_spec("sbx") else [])
     if args.threads:
         th.set_num_threads(args.threads)
     if args.clock == "cpu":
@@ -168,14 +209,17 @@ def main() -> None:
             keys = list(runs[0])
             profile_medians[algo] = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in keys}
             print(f"  {algo}: " + ", ".join(f"{k} {v:.2f}" for k, v in profile_medians[algo].items()))
-    if "sac" in medians and "hsac" in medians:
-        ratio = medians["sac"] / medians["hsac"]
-        print(f"HSAC wall time per step = {ratio:.2f} x SAC's")
+    for fast in ("hsac", "hsac-overlap"):
+        for base in ("sac", "sbx"):
+            if fast in medians and base in medians:
+                print(f"{fast} wall time per step = {medians[base] / medians[fast]:.2f} x {base}'s")
     if args.out:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
         args.out.parent.mkdir(parents=True, exist_ok=True)
         payload = {
             "env": args.env,
+            "env_kwargs": args.env_kwargs,
+            "vec_env": "SubprocVecEnv" if args.subproc else "DummyVecEnv",
             "net_arch": args.net_arch,
             "batch_size": args.batch_size,
             "steps": args.steps,

@@ -1,0 +1,53 @@
+"""The throughput benchmark runs end to end on a tiny budget and reports every algorithm it was asked for."""
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["--steps", "20", "--warmup", "5", "--learning-starts", "20", "--repeats", "1", "--batch-size", "8", "--net-arch", "8"]
+
+
+def _run(tmp_path: Path, *args: str) -> dict:
+    out = tmp_path / "throughput.json"
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "throughput.py"), *TINY, *args, "--out", str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(out.read_text())
+
+
+def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
+    algos = ["sac", "hsac", "hsac-overlap"] + (["sbx"] if importlib.util.find_spec("sbx") else [])
+    result = _run(tmp_path, "--algos", *algos, "--profile", "--threads", "1")
+    assert set(result["median_steps_per_s"]) == set(algos)
+    assert all(v > 0 for v in result["median_steps_per_s"].values())
+    for algo in ("hsac", "hsac-overlap"):
+        profile = result["profile_ms_per_step"][algo]
+        assert profile["relabeling"] > 0 and profile["worker update"] > 0 and profile["env step"] > 0
+    assert result["vec_env"] == "DummyVecEnv"
+
+
+def test_throughput_benchmark_with_subprocess_env_and_env_kwargs(tmp_path):
+    result = _run(tmp_path, "--algos", "hsac-overlap", "--subproc", "--env", "sb3_hier/PointMass-v0", "--env-kwarg", "horizon=50")
+    assert result["vec_env"] == "SubprocVecEnv" and result["env_kwargs"] == {"horizon": 50}
+    assert result["median_steps_per_s"]["hsac-overlap"] > 0
+
+
+def test_subprocess_env_refuses_the_cpu_clock(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "throughput.py"), *TINY, "--subproc", "--clock", "cpu"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 2 and "--clock wall" in proc.stderr
+
+
+@pytest.mark.skipif(importlib.util.find_spec("sbx") is not None, reason="sbx installed: it is in the default set")
+def test_default_algorithms_without_sbx(tmp_path):
+    assert set(_run(tmp_path)["median_steps_per_s"]) == {"sac", "hsac"}
