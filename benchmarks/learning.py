@@ -31,12 +31,14 @@ def run_one(algo: str, env_id: str, seed: int, args: dict[str, Any]) -> list[dic
 
     th.set_num_threads(1)
     common = dict(policy_kwargs={"net_arch": args["net_arch"]}, seed=seed, learning_starts=args["learning_starts"], verbose=0)
-    if algo == "hsac":
-        model = HierarchicalSAC("MlpPolicy", env_id, **common)
+    if algo in ("hsac", "hsac-overlap"):
+        # hsac-overlap: each round of updates runs while the env steps, so every action is one update stale; with an
+        # in-process env the learning is exactly that of a SubprocVecEnv run, only without its speed-up
+        model = HierarchicalSAC("MlpPolicy", env_id, overlap_updates_with_env=algo == "hsac-overlap", **common)
     elif algo == "sac":
         model = SAC("MlpPolicy", env_id, ent_coef=0.2, **common)
     else:
-        raise ValueError(f"algo={algo!r}: expected 'hsac' or 'sac'")
+        raise ValueError(f"algo={algo!r}: expected 'hsac', 'hsac-overlap' or 'sac'")
     rows = []
     start = time.perf_counter()
     while model.num_timesteps < args["timesteps"]:
@@ -92,7 +94,7 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="sb3_hier/PointMass-v0")
-    parser.add_argument("--algos", nargs="+", default=["hsac", "sac"])
+    parser.add_argument("--algos", nargs="+", default=["hsac", "sac"], choices=["hsac", "hsac-overlap", "sac"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--timesteps", type=int, default=30_000)
     parser.add_argument("--eval-freq", type=int, default=2_500)

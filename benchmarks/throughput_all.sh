@@ -12,3 +12,6 @@ LIFT=(--env sb3_hier/PandaLift-v0 --steps 300 --warmup 50)
 "${B[@]}" "${LIFT[@]}" --env-kwarg controller=OSC_POSE --algos sac hsac sbx --profile --out "$OUT/lift_osc.json"
 "${B[@]}" "${LIFT[@]}" --env-kwarg controller=OSC_POSE --subproc --algos hsac hsac-overlap --profile \
   --out "$OUT/lift_osc_subproc.json"
+# one torch thread for the updates leaves the second core to the env process: the case overlap is made for
+"${B[@]}" "${LIFT[@]}" --threads 1 --env-kwarg controller=OSC_POSE --subproc --algos hsac hsac-overlap --profile \
+  --out "$OUT/lift_osc_subproc_t1.json"

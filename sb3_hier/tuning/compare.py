@@ -65,7 +65,7 @@ def compare_with_defaults(settings: Any, best_config: str | Path, seeds: Sequenc
                 "seed": "mean",
                 "success_rate": float(np.mean([r["success_rate"] for r in mine])),
                 "mean_return": float(np.mean([r["mean_return"] for r in mine])),
-                "wall_seconds": float(np.sum([r["wall_seconds"] or 0.0 for r in mine])),
+                "wall_seconds": float(np.mean([r["wall_seconds"] or 0.0 for r in mine])),
             }
         )
     cols = ["variant", "seed", "success_rate", "mean_return", "wall_seconds"]
