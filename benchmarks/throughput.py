@@ -33,7 +33,6 @@ import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
 from sb3_hier.experiments.config import parse_key_values
 
-
 ALGOS = ["sac", "hsac", "hsac-overlap", "sbx"]
 
 
