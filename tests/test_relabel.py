@@ -167,3 +167,34 @@ def test_padding_steps_do_not_count():
     seg_act[:, 4:] = -0.9
     masked = segment_log_likelihoods(cands, seg_obs, seg_act, mask, th.tensor([0, 1]), policy.worker_log_likelihood)
     th.testing.assert_close(full, masked)
+
+
+def test_batched_scores_equal_a_loop_of_goal_transitions_and_single_log_likelihoods():
+    """The one-pass scoring (all candidates x all steps x the batch) equals the straightforward double loop that rolls
+    each candidate forward with goal_transition and asks the worker for one log-likelihood at a time."""
+    th.manual_seed(0)
+    env = PointMassEnv()
+    policy = HierarchicalSACPolicy(
+        env.observation_space, env.action_space, lambda _: 1e-3, goal_dims=[0, 1], goal_range=GOAL_RANGE, manager_period=C
+    )
+    batch, n_cand = 3, 4
+    seg_obs = th.randn(batch, C, 6)
+    seg_act = th.rand(batch, C, 2) * 1.8 - 0.9
+    mask = th.ones(batch, C)
+    mask[2, 6:] = 0.0  # a segment cut short by the episode end
+    cands = th.randn(batch, n_cand, 2)
+    dims = th.tensor([0, 1])
+    with th.no_grad():
+        batched = segment_log_likelihoods(cands, seg_obs, seg_act, mask, dims, policy.worker_log_likelihood)
+        loop = th.zeros(batch, n_cand)
+        for b in range(batch):
+            for k in range(n_cand):
+                goal = cands[b, k].numpy()
+                for i in range(C):
+                    if mask[b, i] == 0:
+                        break
+                    worker_obs = th.cat([seg_obs[b, i], th.as_tensor(goal)])[None]
+                    loop[b, k] += policy.worker_log_likelihood(worker_obs, seg_act[b, i][None])[0]
+                    if i + 1 < C:
+                        goal = goal_transition(seg_obs[b, i].numpy(), goal, seg_obs[b, i + 1].numpy(), dims.numpy())
+    th.testing.assert_close(batched, loop, rtol=1e-4, atol=1e-4)
