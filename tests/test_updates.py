@@ -126,3 +126,46 @@ def test_fused_adam_equals_default_adam():
             opt.step()
     for p, q in zip(a.parameters(), b.parameters()):
         th.testing.assert_close(p, q, rtol=1e-5, atol=1e-6)
+
+
+def _all_optimizers(model):
+    return [model.policy.manager.actor.optimizer, model.policy.manager.critic.optimizer] + [
+        model.policy.worker.actor.optimizer,
+        model.policy.worker.critic.optimizer,
+    ]
+
+
+def test_hsac_uses_the_fused_adam_kernel_by_default_and_learns_the_same_numbers():
+    from sb3_hier import HierarchicalSAC
+
+    def trained(fused: bool):
+        model = HierarchicalSAC(
+            "MlpPolicy",
+            "sb3_hier/PointMass-v0",
+            learning_starts=50,
+            batch_size=16,
+            manager_batch_size=8,
+            policy_kwargs={"net_arch": [16], "fused_optimizers": fused},
+            seed=3,
+        )
+        model.learn(120)
+        return model
+
+    fused, plain = trained(True), trained(False)
+    assert all(opt.defaults["fused"] is True for opt in _all_optimizers(fused))
+    assert all(not opt.defaults["fused"] for opt in _all_optimizers(plain))
+    for p, q in zip(fused.policy.parameters(), plain.policy.parameters()):
+        th.testing.assert_close(p, q, rtol=1e-4, atol=1e-5)
+
+
+def test_user_optimizer_kwargs_win_over_the_fused_default():
+    from sb3_hier import HierarchicalSAC
+
+    model = HierarchicalSAC(
+        "MlpPolicy",
+        "sb3_hier/PointMass-v0",
+        policy_kwargs={"net_arch": [8], "worker_kwargs": {"optimizer_kwargs": {"eps": 1e-5}}},
+    )
+    assert model.policy.worker.critic.optimizer.defaults["eps"] == 1e-5
+    assert not model.policy.worker.critic.optimizer.defaults["fused"]
+    assert model.policy.manager.critic.optimizer.defaults["fused"] is True
