@@ -69,6 +69,7 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
 
         return SbxSAC("MlpPolicy", env, ent_coef=0.2, **common)
     goal_kwargs = _goal_kwargs(env_id, args.env_kwargs)
+    common["policy_kwargs"] = {**common["policy_kwargs"], "fused_optimizers": not args.no_fused_optimizers}
     return HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=algo == "hsac-overlap", **goal_kwargs, **common)
 
 
@@ -164,6 +165,9 @@ def main() -> None:
         help="default: sac hsac, plus sbx when sbx-rl is installed; hsac-overlap = overlap_updates_with_env=True",
     )
     parser.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make kwargs")
+    parser.add_argument(
+        "--no-fused-optimizers", action="store_true", help="HSAC with torch's for-loop Adam (the 'before' of the fix)"
+    )
     parser.add_argument("--subproc", action="store_true", help="run the env in a SubprocVecEnv (default DummyVecEnv)")
     parser.add_argument(
         "--clock",
@@ -219,6 +223,7 @@ def main() -> None:
             "env": args.env,
             "env_kwargs": args.env_kwargs,
             "vec_env": "SubprocVecEnv" if args.subproc else "DummyVecEnv",
+            "hsac_fused_optimizers": not args.no_fused_optimizers,
             "net_arch": args.net_arch,
             "batch_size": args.batch_size,
             "steps": args.steps,

@@ -32,10 +32,9 @@ def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
 
 
 def test_throughput_benchmark_with_subprocess_env_and_env_kwargs(tmp_path):
-    result = _run(
-        tmp_path, "--algos", "hsac-overlap", "--subproc", "--env", "sb3_hier/PointMass-v0", "--env-kwarg", "horizon=50"
-    )
+    result = _run(tmp_path, "--algos", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50", "--no-fused-optimizers")
     assert result["vec_env"] == "SubprocVecEnv" and result["env_kwargs"] == {"horizon": 50}
+    assert result["hsac_fused_optimizers"] is False
     assert result["median_steps_per_s"]["hsac-overlap"] > 0
 
 
