@@ -33,7 +33,8 @@ import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
 from sb3_hier.experiments.config import parse_key_values
 
-ALGOS = ["sac", "hsac", "hsac-overlap", "sbx"]
+#: hsac-overlap: overlap_updates_with_env=True; hsac-unfused: torch's for-loop Adam (HSAC before the fused-Adam fix)
+ALGOS = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "sbx"]
 
 
 def _goal_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -69,7 +70,7 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
 
         return SbxSAC("MlpPolicy", env, ent_coef=0.2, **common)
     goal_kwargs = _goal_kwargs(env_id, args.env_kwargs)
-    common["policy_kwargs"] = {**common["policy_kwargs"], "fused_optimizers": not args.no_fused_optimizers}
+    common["policy_kwargs"] = {**common["policy_kwargs"], "fused_optimizers": algo != "hsac-unfused"}
     return HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=algo == "hsac-overlap", **goal_kwargs, **common)
 
 
@@ -165,9 +166,6 @@ def main() -> None:
         help="default: sac hsac, plus sbx when sbx-rl is installed; hsac-overlap = overlap_updates_with_env=True",
     )
     parser.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make kwargs")
-    parser.add_argument(
-        "--no-fused-optimizers", action="store_true", help="HSAC with torch's for-loop Adam (the 'before' of the fix)"
-    )
     parser.add_argument("--subproc", action="store_true", help="run the env in a SubprocVecEnv (default DummyVecEnv)")
     parser.add_argument(
         "--clock",
@@ -212,7 +210,7 @@ def main() -> None:
             keys = list(runs[0])
             profile_medians[algo] = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in keys}
             print(f"  {algo}: " + ", ".join(f"{k} {v:.2f}" for k, v in profile_medians[algo].items()))
-    for fast in ("hsac", "hsac-overlap"):
+    for fast in ("hsac", "hsac-overlap", "hsac-unfused"):
         for base in ("sac", "sbx"):
             if fast in medians and base in medians:
                 print(f"{fast} wall time per step = {medians[base] / medians[fast]:.2f} x {base}'s")
@@ -223,7 +221,6 @@ def main() -> None:
             "env": args.env,
             "env_kwargs": args.env_kwargs,
             "vec_env": "SubprocVecEnv" if args.subproc else "DummyVecEnv",
-            "hsac_fused_optimizers": not args.no_fused_optimizers,
             "net_arch": args.net_arch,
             "batch_size": args.batch_size,
             "steps": args.steps,

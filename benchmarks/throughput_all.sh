@@ -7,7 +7,7 @@ set -euo pipefail
 OUT=${1:-docs/results/throughput}
 B=(python benchmarks/throughput.py --threads 2 --clock wall --repeats 3)
 LIFT=(--env sb3_hier/PandaLift-v0 --steps 300 --warmup 50)
-"${B[@]}" --env Pendulum-v1 --steps 600 --algos sac hsac sbx --profile --out "$OUT/pendulum.json"
+"${B[@]}" --env Pendulum-v1 --steps 600 --algos sac hsac-unfused hsac sbx --profile --out "$OUT/pendulum.json"
 "${B[@]}" "${LIFT[@]}" --algos sac hsac sbx --profile --out "$OUT/lift_torque.json"
 "${B[@]}" "${LIFT[@]}" --env-kwarg controller=OSC_POSE --algos sac hsac sbx --profile --out "$OUT/lift_osc.json"
 "${B[@]}" "${LIFT[@]}" --env-kwarg controller=OSC_POSE --subproc --algos hsac hsac-overlap --profile \

@@ -21,7 +21,7 @@ def _run(tmp_path: Path, *args: str) -> dict:
 
 
 def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
-    algos = ["sac", "hsac", "hsac-overlap"] + (["sbx"] if importlib.util.find_spec("sbx") else [])
+    algos = ["sac", "hsac", "hsac-overlap", "hsac-unfused"] + (["sbx"] if importlib.util.find_spec("sbx") else [])
     result = _run(tmp_path, "--algos", *algos, "--profile", "--threads", "1")
     assert set(result["median_steps_per_s"]) == set(algos)
     assert all(v > 0 for v in result["median_steps_per_s"].values())
@@ -32,9 +32,8 @@ def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
 
 
 def test_throughput_benchmark_with_subprocess_env_and_env_kwargs(tmp_path):
-    result = _run(tmp_path, "--algos", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50", "--no-fused-optimizers")
+    result = _run(tmp_path, "--algos", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50")
     assert result["vec_env"] == "SubprocVecEnv" and result["env_kwargs"] == {"horizon": 50}
-    assert result["hsac_fused_optimizers"] is False
     assert result["median_steps_per_s"]["hsac-overlap"] > 0
 
 
