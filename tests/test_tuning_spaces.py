@@ -134,3 +134,22 @@ def test_sb3_hier_tune_subcommand(capsys):
     with pytest.raises(SystemExit) as e:
         main(["tune", "--algo", "td3", "--env", "sb3_hier/PointMass-v0", "--trials", "1", "--timesteps", "10"])
     assert e.value.code == 2 and "--algo 'td3'" in capsys.readouterr().err
+
+
+def test_median_pruner_never_prunes_at_the_first_evaluation():
+    """With 3000 steps and 3 evaluations, reports come at 1000, 2000, 3000: a trial far below the median of the
+    startup trials survives its first report (everything may still be 0 there) and is pruned at the second."""
+    from sb3_hier.tuning.study import make_pruner
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(direction="maximize", pruner=make_pruner("median", 3000, 3, 2))
+    for _ in range(2):
+        trial = study.ask()
+        for step in (1000, 2000, 3000):
+            trial.report(1.0, step)
+        study.tell(trial, 1.0)
+    bad = study.ask()
+    bad.report(0.0, 1000)
+    assert not bad.should_prune()
+    bad.report(0.0, 2000)
+    assert bad.should_prune()

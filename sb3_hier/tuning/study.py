@@ -150,7 +150,9 @@ def make_pruner(name: str, timesteps: int, n_evaluations: int, startup_trials: i
     """
     first = max(1, timesteps // n_evaluations)
     if name == "median":
-        return optuna.pruners.MedianPruner(n_startup_trials=startup_trials, n_warmup_steps=first)
+        # Optuna prunes from step == n_warmup_steps on; first + 1 keeps the first evaluation (where, on a sparse task,
+        # every trial usually still scores 0 and the median rule would cut on noise) from being a pruning point
+        return optuna.pruners.MedianPruner(n_startup_trials=startup_trials, n_warmup_steps=first + 1)
     if name == "hyperband":
         return optuna.pruners.HyperbandPruner(min_resource=first, max_resource=timesteps, reduction_factor=3)
     if name == "none":
