@@ -271,3 +271,13 @@ def test_evaluate_robustness_plot_package_load(swept, tmp_path, capsys):
     a1, _ = loaded.predict(obs, episode_start=np.array([True]), deterministic=True)
     a2, _ = model.predict(obs, episode_start=np.array([True]), deterministic=True)
     np.testing.assert_array_equal(a1, a2)
+
+
+def test_robustness_markdown_gives_no_interval_for_one_seed():
+    from sb3_hier.experiments.robustness import markdown_table
+
+    row = {"env": "e", "algo": "hsac", "force": 0.0, "success_mean": 0.5, "success_ci95": 0.0}
+    one = markdown_table([{**row, "n_seeds": 1}])
+    assert "50.0 (1 seed)" in one and "±" not in one.splitlines()[-1]
+    two = markdown_table([{**row, "n_seeds": 2, "success_ci95": 0.1}])
+    assert "50.0 ± 10.0" in two

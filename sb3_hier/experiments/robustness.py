@@ -118,7 +118,12 @@ def markdown_table(agg: Sequence[dict[str, Any]]) -> str:
             cells = []
             for f in forces:
                 a = next((a for a in rows if a["algo"] == algo and a["force"] == f), None)
-                cells.append("–" if a is None else f"{100 * a['success_mean']:.1f} ± {100 * a['success_ci95']:.1f}")
+                if a is None:
+                    cells.append("–")
+                elif a["n_seeds"] < 2:  # one seed gives no interval: a "± 0.0" would claim a certainty there is not
+                    cells.append(f"{100 * a['success_mean']:.1f} (1 seed)")
+                else:
+                    cells.append(f"{100 * a['success_mean']:.1f} ± {100 * a['success_ci95']:.1f}")
             lines.append(f"| {algo} | " + " | ".join(cells) + " |")
         parts.append("\n".join(lines))
     return "\n\n".join(parts) + "\n"
