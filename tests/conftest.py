@@ -25,3 +25,35 @@ def tiny_kwargs():
         "manager_period": 5,
         "seed": 0,
     }
+
+
+@pytest.fixture
+def tiny_tune_settings():
+    """Factory of ``TuneSettings`` for a study of tiny HierarchicalSAC trials on the point mass (seconds per trial).
+
+    ``tiny_tune_settings(out, **overrides)``; shared by the SQLite/journal and the PostgreSQL tuning tests.
+    """
+    from sb3_hier.tuning.study import TuneSettings
+
+    def make(out, **overrides) -> TuneSettings:
+        base = dict(
+            algo="hsac",
+            env="sb3_hier/PointMass-v0",
+            n_trials=3,
+            timesteps=240,
+            out=str(out),
+            n_evaluations=2,
+            eval_episodes=2,
+            fixed={
+                "policy_kwargs": {"net_arch": [16, 16]},
+                "learning_starts": 100,
+                "buffer_size": 1000,
+                "manager_buffer_size": 1000,
+            },
+            env_kwargs={"horizon": 30},
+            startup_trials=2,
+        )
+        base.update(overrides)
+        return TuneSettings(**base)  # type: ignore[arg-type]
+
+    return make

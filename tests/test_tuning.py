@@ -23,28 +23,10 @@ from sb3_hier.tuning.study import TuneSettings, open_study, trial_counts, tune
 
 ENV = "sb3_hier/PointMass-v0"
 ROOT = Path(__file__).resolve().parents[1]
-FIXED = {"policy_kwargs": {"net_arch": [16, 16]}, "learning_starts": 100, "buffer_size": 1000, "manager_buffer_size": 1000}
 
 
-def settings(out: Path, **kw) -> TuneSettings:
-    base = dict(
-        algo="hsac",
-        env=ENV,
-        n_trials=3,
-        timesteps=240,
-        out=str(out),
-        n_evaluations=2,
-        eval_episodes=2,
-        fixed=dict(FIXED),
-        env_kwargs={"horizon": 30},
-        startup_trials=2,
-    )
-    base.update(kw)
-    return TuneSettings(**base)  # type: ignore[arg-type]
-
-
-def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path):
-    s = settings(tmp_path / "study")
+def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path, tiny_tune_settings):
+    s = tiny_tune_settings(tmp_path / "study")
     study = open_study(s, create=True)
     # an enqueued trial whose intrinsic reward overflows: NaN in the critic targets, then in the actor's outputs
     study.enqueue_trial({}, user_attrs={"hparams": {"intrinsic_reward_scale": 1e300}})
@@ -77,14 +59,14 @@ def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path):
     assert run.model.gamma == pytest.approx(best["gamma"])
 
     # resuming with a larger budget continues the same study (no new study, finished trials kept)
-    res2 = tune(settings(tmp_path / "study", n_trials=4), export=False)
+    res2 = tune(tiny_tune_settings(tmp_path / "study", n_trials=4), export=False)
     assert res2.counts["done"] == 4 and res2.counts["total"] == 4
 
 
-def test_sqlite_refuses_a_second_process(tmp_path):
+def test_sqlite_refuses_a_second_process(tmp_path, tiny_tune_settings):
     from sb3_hier.tuning.storage import ClaimLock
 
-    s = settings(tmp_path / "busy")
+    s = tiny_tune_settings(tmp_path / "busy")
     (tmp_path / "busy").mkdir()
     holder = ClaimLock(s.spec, s.name)
     assert holder.try_acquire()
@@ -108,7 +90,7 @@ def _sqlite_states(db: Path) -> list[str]:
         con.close()
 
 
-def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, capsys):
+def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, capsys, tiny_tune_settings):
     """A real SIGINT to this process while trial 1 trains: the CLI returns 130, trial 0 is kept, trial 1 is marked
     interrupted (not counted), and the same command continues the study to the requested number."""
     from sb3_hier.tuning.cli import main
@@ -138,7 +120,7 @@ def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, cap
         watcher.join()
     assert rc == 130
     assert "run the same command again to continue" in capsys.readouterr().err
-    s = settings(out, n_trials=2)
+    s = tiny_tune_settings(out, n_trials=2)
     trials = optuna.load_study(study_name=s.name, storage=s.spec.url).trials
     assert trials[0].state == TrialState.COMPLETE  # kept
     assert trials[1].state == TrialState.FAIL and trials[1].user_attrs.get("interrupted")
@@ -182,8 +164,8 @@ def run_threads(s: TuneSettings, n_workers: int) -> list[int]:
     return ran
 
 
-def test_journal_storage_workers_claim_exactly_n_trials(tmp_path):
-    s = settings(tmp_path, storage=str(tmp_path / "study.log"), n_trials=12, sampler="random")
+def test_journal_storage_workers_claim_exactly_n_trials(tmp_path, tiny_tune_settings):
+    s = tiny_tune_settings(tmp_path, storage=str(tmp_path / "study.log"), n_trials=12, sampler="random")
     assert s.spec.kind == "journal"
     ran = run_threads(s, 4)
     study = optuna.load_study(study_name=s.name, storage=optuna.storages.JournalStorage(

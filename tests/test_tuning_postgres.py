@@ -22,13 +22,10 @@ import optuna
 import pytest
 from optuna.trial import TrialState
 
-from sb3_hier.tuning.study import TuneSettings, tune
+from sb3_hier.tuning.study import tune
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = "sb3_hier/PointMass-v0"
-FIXED = {"policy_kwargs": {"net_arch": [16, 16]}, "learning_starts": 100, "buffer_size": 1000, "manager_buffer_size": 1000}
-
-
 @pytest.fixture(scope="module")
 def pg_url():
     url = os.environ.get("SB3_HIER_TEST_POSTGRES_URL")
@@ -46,30 +43,17 @@ def pg_url():
         subprocess.run(["bash", str(script), "stop", pg_dir], capture_output=True, timeout=120)
 
 
-def settings(out: Path, url: str, name: str, **kw) -> TuneSettings:
-    base = dict(
-        algo="hsac",
-        env=ENV,
-        n_trials=4,
-        timesteps=240,
-        out=str(out),
-        storage=url,
-        study_name=name,
-        n_evaluations=2,
-        eval_episodes=2,
-        fixed=dict(FIXED),
-        env_kwargs={"horizon": 30},
-        startup_trials=2,
-        heartbeat_interval=1,
-        grace_period=3,
+@pytest.fixture
+def settings(tiny_tune_settings, pg_url):
+    """``settings(out, name, **overrides)``: the tiny study on the PostgreSQL server, with a 1 s heartbeat."""
+    return lambda out, name, **kw: tiny_tune_settings(
+        out, storage=pg_url, study_name=name, heartbeat_interval=1, grace_period=3, **{"n_trials": 4, **kw}
     )
-    base.update(kw)
-    return TuneSettings(**base)  # type: ignore[arg-type]
 
 
-def test_two_worker_processes_finish_exactly_n_trials(pg_url, tmp_path):
+def test_two_worker_processes_finish_exactly_n_trials(pg_url, tmp_path, settings):
     name = f"two-{uuid.uuid4().hex[:8]}"
-    s = settings(tmp_path, pg_url, name, jobs=2, n_trials=4)
+    s = settings(tmp_path, name, jobs=2, n_trials=4)
     res = tune(s, export=False)
     trials = optuna.load_study(study_name=name, storage=pg_url).trials
     assert [t.number for t in trials] == [0, 1, 2, 3]  # exactly N trials were created: no extra, none lost
@@ -89,7 +73,7 @@ def _trials(name: str, url: str):
     return optuna.load_study(study_name=name, storage=url).trials
 
 
-def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path):
+def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path, settings):
     name = f"kill-{uuid.uuid4().hex[:8]}"
     optuna.create_study(study_name=name, storage=pg_url, direction="maximize")  # before the worker: no table race
     cmd = [sys.executable, "-m", "sb3_hier.tune", "--algo", "hsac", "--env", ENV, "--trials", "2",
@@ -117,7 +101,7 @@ def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path
     killed_params = _trials(name, pg_url)[0].params
 
     # another worker (here: this process) finishes the study; on the way the heartbeat fails trial 0 and it is retried
-    res = tune(settings(tmp_path / "survivor", pg_url, name, n_trials=2), export=False)
+    res = tune(settings(tmp_path / "survivor", name, n_trials=2), export=False)
     trials = _trials(name, pg_url)
     assert trials[0].state == TrialState.FAIL and "failure" not in trials[0].user_attrs
     retries = [t for t in trials if t.system_attrs.get("failed_trial") == 0]
@@ -127,12 +111,12 @@ def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path
     assert res.counts["total"] == 3  # the killed trial, one new trial, the retry
 
 
-def test_many_workers_claim_exactly_n_trials_under_the_advisory_lock(pg_url, tmp_path):
+def test_many_workers_claim_exactly_n_trials_under_the_advisory_lock(pg_url, tmp_path, settings):
     """Storage mechanics only (a cheap objective): 4 concurrent workers, 16 trials, never one more."""
     from test_tuning import run_threads
 
     name = f"lock-{uuid.uuid4().hex[:8]}"
-    s = settings(tmp_path, pg_url, name, n_trials=16, sampler="random")
+    s = settings(tmp_path, name, n_trials=16, sampler="random")
     ran = run_threads(s, 4)
     trials = _trials(name, pg_url)
     assert sum(ran) == 16 and len(trials) == 16
