@@ -26,6 +26,8 @@ from sb3_hier.tuning.study import tune
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = "sb3_hier/PointMass-v0"
+
+
 @pytest.fixture(scope="module")
 def pg_url():
     url = os.environ.get("SB3_HIER_TEST_POSTGRES_URL")

@@ -32,12 +32,14 @@ from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
+from sb3_hier.common.fused_sac import fused_sac_unsupported_reason, fused_sac_update
 from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition, intrinsic_reward, resolve_goal_config
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
-from sb3_hier.common.updates import TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
+from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
 
@@ -148,6 +150,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         (``step_async`` → updates → ``step_wait``) instead of after it. The action of that step is then chosen by
         the networks from before the round (one update stale); the number and content of updates are unchanged.
         It only saves time when the env steps in another process (``SubprocVecEnv``); off by default.
+    :param fused_updates: compute the SAC levels' gradients in closed form
+        (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
+        distribution objects. Same numbers to float32 rounding, ~15% faster per update. ``"auto"`` (default) uses it
+        for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError`` otherwise); ``False`` keeps
+        the autograd reference everywhere.
     :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
     :param replay_buffer_kwargs: its extra kwargs.
     :param optimize_memory_usage: SB3's memory-efficient worker buffer.
@@ -197,6 +204,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         relabel_threshold: float | None = None,
         subgoal_tolerance: float | None = None,
         overlap_updates_with_env: bool = False,
+        fused_updates: bool | str = "auto",
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         optimize_memory_usage: bool = False,
@@ -254,6 +262,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.relabel_threshold = relabel_threshold
         self.subgoal_tolerance = subgoal_tolerance
         self.overlap_updates_with_env = overlap_updates_with_env
+        self.fused_updates = fused_updates
         self._pending_training: tuple[int, int] | None = None
         if _init_setup_model:
             self._validate_configuration()
@@ -291,6 +300,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self.relabel_threshold = _check_finite("relabel_threshold", self.relabel_threshold)
         if self.subgoal_tolerance is not None:
             self.subgoal_tolerance = _check_finite("subgoal_tolerance", self.subgoal_tolerance, minimum=0.0, strict=True)
+        if not (self.fused_updates is True or self.fused_updates is False or self.fused_updates == "auto"):
+            raise ValueError(f"fused_updates={self.fused_updates!r}: must be True, False or 'auto'")
         for name in ("goal_dims", "goal_range", "manager_period", "manager_ent_coef", "ent_coef"):
             if name in self.policy_kwargs:
                 raise ValueError(f"policy_kwargs[{name!r}] is set by the algorithm; pass {name}=... to {type(self).__name__}")
@@ -346,11 +357,48 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._goal_range_np = np.asarray(self.goal_range, dtype=np.float32)
         if self.subgoal_tolerance is None:
             self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
+        self._fused_levels = self._resolve_fused_updates()
         self._new_manager_transitions = 0
         self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._relabel_rate_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._reset_training_goals()
+
+    def _sac_levels(self) -> dict[str, nn.Module]:
+        """The levels trained by SAC, by name (the manager always; subclasses add a SAC worker)."""
+        return {"manager": self.policy.manager}
+
+    def _resolve_fused_updates(self) -> frozenset[str]:
+        """Names of the SAC levels whose updates run :func:`~sb3_hier.common.fused_sac.fused_sac_update`."""
+        if self.fused_updates is False:
+            return frozenset()
+        fused = set()
+        for name, level in self._sac_levels().items():
+            reason = fused_sac_unsupported_reason(level)
+            if reason is None:
+                fused.add(name)
+            elif self.fused_updates is True:
+                raise ValueError(
+                    f"fused_updates=True, but the {name}'s policy cannot use the closed-form update: {reason}. "
+                    "Use fused_updates='auto' (autograd for that level) or False."
+                )
+        return frozenset(fused)
+
+    def _sac_step(
+        self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True
+    ) -> dict[str, th.Tensor]:
+        """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
+        policy = self._sac_levels()[level]
+        update = fused_sac_update if level in self._fused_levels else sac_update
+        return update(policy, ent_coef, batch, gamma, tau, update_target)  # type: ignore[arg-type]
+
+    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
+
+        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
+        :param actions: recorded scaled actions, ``(N, act_dim)``.
+        """
+        return self.policy.worker_log_likelihood(worker_obs, actions)
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed everything SB3 seeds, plus the warm-up goal sampler (which SB3 knows nothing of).
@@ -520,7 +568,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
                 data.segment_mask,
                 dims,
                 self.policy.goal_range_t,
-                self.policy.worker_log_likelihood,
+                self._relabel_log_likelihood,
                 n_samples=self.relabel_samples,
                 threshold=self.relabel_threshold,
             )
@@ -530,7 +578,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         batch = TransitionBatch(
             data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones, data.rewards
         )
-        logs.update(sac_update(self.policy.manager, self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
+        logs.update(self._sac_step("manager", self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
         return logs
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
@@ -622,6 +670,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_subgoal_reached_buffer",
             "_relabel_rate_buffer",
             "_pending_training",
+            "_fused_levels",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:

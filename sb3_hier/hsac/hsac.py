@@ -8,10 +8,11 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from torch import nn
 
+from sb3_hier.common.fused_sac import fused_log_likelihood
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm, check_ent_coef
 from sb3_hier.common.policies import HierarchicalPolicy
-from sb3_hier.common.updates import sac_update
 from sb3_hier.hsac.policies import HierarchicalSACPolicy
 
 SelfHierarchicalSAC = TypeVar("SelfHierarchicalSAC", bound="HierarchicalSAC")
@@ -76,9 +77,18 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
             "worker_target_entropy": self.target_entropy,
         }
 
+    def _sac_levels(self) -> dict[str, nn.Module]:
+        return {**super()._sac_levels(), "worker": self.policy.worker}
+
+    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        if "worker" in self._fused_levels:
+            return fused_log_likelihood(self.policy.worker, worker_obs, actions)  # type: ignore[arg-type]
+        return super()._relabel_log_likelihood(worker_obs, actions)
+
     def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
         update_target = (self._n_updates + step) % self.target_update_interval == 0
-        return sac_update(self.policy.worker, self.policy.worker_ent_coef, batch, self.gamma, self.tau, update_target)  # type: ignore[arg-type]
+        assert self.policy.worker_ent_coef is not None
+        return self._sac_step("worker", self.policy.worker_ent_coef, batch, self.gamma, self.tau, update_target)
 
     def learn(
         self: SelfHierarchicalSAC,
