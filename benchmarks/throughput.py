@@ -8,7 +8,10 @@ writes JSON with ``--out``. ``sbx`` (the JAX port of SB3, ``pip install -e ".[be
     python benchmarks/throughput.py                       # point-mass env, 256x256, 3 repeats
     python benchmarks/throughput.py --env Pendulum-v1 --steps 1000 --repeats 5 --out docs/results/throughput.json
     python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --env-kwarg controller=OSC_POSE --algos sac hsac sbx
-    python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --subproc --algos hsac hsac-overlap
+    python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --algos sbx hsac hsac-overlap
+
+``hsac-overlap`` always steps its env in a ``SubprocVecEnv`` (the overlap needs a second process); the others use
+a ``DummyVecEnv``, their fastest, unless ``--subproc`` moves them there too.
 """
 
 from __future__ import annotations
@@ -33,8 +36,9 @@ import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
 from sb3_hier.experiments.config import parse_key_values
 
-#: hsac-overlap: overlap_updates_with_env=True; hsac-unfused: torch's for-loop Adam (HSAC before the fused-Adam fix)
-ALGOS = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "sbx"]
+#: hsac-overlap: overlap_updates_with_env=True; hsac-unfused: torch's for-loop Adam (HSAC before the fused-Adam fix);
+#: hsac-autograd: fused_updates=False, the autograd SAC step (HSAC before the closed-form step)
+ALGOS = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "hsac-autograd", "sbx"]
 
 
 def _goal_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -49,10 +53,15 @@ def _goal_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         env.close()
 
 
+def vec_env_name(algo: str, args: argparse.Namespace) -> str:
+    # a SubprocVecEnv runs the simulator in a second process, which is what lets hsac-overlap hide env time behind
+    # the gradient step; in-process stepping is the fastest choice for everything else
+    return "SubprocVecEnv" if args.subproc or algo == "hsac-overlap" else "DummyVecEnv"
+
+
 def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
-    # one env object per model, built the same way for every algorithm; a SubprocVecEnv runs the simulator in a
-    # second process, which is what lets hsac-overlap hide env time behind the gradient step
-    vec_env_cls = SubprocVecEnv if args.subproc else DummyVecEnv
+    # one env object per model, built the same way for every algorithm
+    vec_env_cls = SubprocVecEnv if vec_env_name(algo, args) == "SubprocVecEnv" else DummyVecEnv
     env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=args.env_kwargs, vec_env_cls=vec_env_cls)
     common = dict(
         learning_starts=args.learning_starts,
@@ -71,7 +80,14 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
         return SbxSAC("MlpPolicy", env, ent_coef=0.2, **common)
     goal_kwargs = _goal_kwargs(env_id, args.env_kwargs)
     common["policy_kwargs"] = {**common["policy_kwargs"], "fused_optimizers": algo != "hsac-unfused"}
-    return HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=algo == "hsac-overlap", **goal_kwargs, **common)
+    return HierarchicalSAC(
+        "MlpPolicy",
+        env,
+        overlap_updates_with_env=algo == "hsac-overlap",
+        fused_updates=algo != "hsac-autograd",
+        **goal_kwargs,
+        **common,
+    )
 
 
 class PhaseTimer:
@@ -166,7 +182,9 @@ def main() -> None:
         help="default: sac hsac, plus sbx when sbx-rl is installed; hsac-overlap = overlap_updates_with_env=True",
     )
     parser.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="gym.make kwargs")
-    parser.add_argument("--subproc", action="store_true", help="run the env in a SubprocVecEnv (default DummyVecEnv)")
+    parser.add_argument(
+        "--subproc", action="store_true", help="run every env in a SubprocVecEnv (default: DummyVecEnv, except hsac-overlap)"
+    )
     parser.add_argument(
         "--clock",
         choices=["wall", "cpu"],
@@ -178,6 +196,8 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args()
     args.env_kwargs = parse_key_values(args.env_kwarg, "--env-kwarg")
+    if args.algos is not None and "hsac-overlap" in args.algos and args.clock == "cpu":
+        parser.error("hsac-overlap steps its env in a second process, which --clock cpu would not count: use --clock wall")
     if args.subproc and args.clock == "cpu":
         parser.error("--subproc with --clock cpu would not count the env process's time: use --clock wall")
     if args.algos is None:
@@ -210,7 +230,7 @@ def main() -> None:
             keys = list(runs[0])
             profile_medians[algo] = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in keys}
             print(f"  {algo}: " + ", ".join(f"{k} {v:.2f}" for k, v in profile_medians[algo].items()))
-    for fast in ("hsac", "hsac-overlap", "hsac-unfused"):
+    for fast in ("hsac", "hsac-overlap", "hsac-unfused", "hsac-autograd"):
         for base in ("sac", "sbx"):
             if fast in medians and base in medians:
                 print(f"{fast} wall time per step = {medians[base] / medians[fast]:.2f} x {base}'s")
@@ -220,7 +240,7 @@ def main() -> None:
         payload = {
             "env": args.env,
             "env_kwargs": args.env_kwargs,
-            "vec_env": "SubprocVecEnv" if args.subproc else "DummyVecEnv",
+            "vec_env": {algo: vec_env_name(algo, args) for algo in args.algos},
             "net_arch": args.net_arch,
             "batch_size": args.batch_size,
             "steps": args.steps,

@@ -21,19 +21,22 @@ def _run(tmp_path: Path, *args: str) -> dict:
 
 
 def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
-    algos = ["sac", "hsac", "hsac-overlap", "hsac-unfused"] + (["sbx"] if importlib.util.find_spec("sbx") else [])
+    algos = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "hsac-autograd"] + (
+        ["sbx"] if importlib.util.find_spec("sbx") else []
+    )
     result = _run(tmp_path, "--algos", *algos, "--profile", "--threads", "1")
     assert set(result["median_steps_per_s"]) == set(algos)
     assert all(v > 0 for v in result["median_steps_per_s"].values())
     for algo in ("hsac", "hsac-overlap"):
         profile = result["profile_ms_per_step"][algo]
         assert profile["relabeling"] > 0 and profile["worker update"] > 0 and profile["env step"] > 0
-    assert result["vec_env"] == "DummyVecEnv"
+    assert result["vec_env"] == {algo: "SubprocVecEnv" if algo == "hsac-overlap" else "DummyVecEnv" for algo in algos}
 
 
 def test_throughput_benchmark_with_subprocess_env_and_env_kwargs(tmp_path):
-    result = _run(tmp_path, "--algos", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50")
-    assert result["vec_env"] == "SubprocVecEnv" and result["env_kwargs"] == {"horizon": 50}
+    result = _run(tmp_path, "--algos", "hsac", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50")
+    assert result["vec_env"] == {"hsac": "SubprocVecEnv", "hsac-overlap": "SubprocVecEnv"}
+    assert result["env_kwargs"] == {"horizon": 50}
     assert result["median_steps_per_s"]["hsac-overlap"] > 0
 
 

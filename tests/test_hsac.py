@@ -12,6 +12,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNorm
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
 from sb3_hier.common.goals import intrinsic_reward
+from sb3_hier.common.hierarchy import _answered_probe, _CoreSharing
 from sb3_hier.envs.point import PointMassEnv
 
 ALGOS = [HierarchicalSAC, HierarchicalDDPG]
@@ -378,3 +379,46 @@ def test_overlap_runs_the_same_updates_between_step_async_and_step_wait(tiny_kwa
     # the update content is SB3's: with overlap, actions were chosen one update earlier, so data differ slightly,
     # but the first 50 warm-up transitions (random actions, same seed) are identical
     np.testing.assert_array_equal(plain.replay_buffer.observations[:50], model.replay_buffer.observations[:50])
+
+
+def test_core_sharing_uses_one_thread_until_the_env_process_answers():
+    threads = th.get_num_threads()
+    answered = [False]
+    th.set_num_threads(2)
+    try:
+        sharing = _CoreSharing(lambda: answered[0])
+        assert th.get_num_threads() == 1  # the env process has the other core
+        sharing.poll()
+        assert th.get_num_threads() == 1  # still computing
+        answered[0] = True
+        sharing.poll()
+        assert th.get_num_threads() == 2  # its answer is in the pipe: both cores back to the update
+        _CoreSharing(lambda: True)  # an env that answered before the round: nothing to share
+        assert th.get_num_threads() == 2
+    finally:
+        th.set_num_threads(threads)
+
+
+def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs, monkeypatch):
+    seen = []
+    original_poll = _CoreSharing.poll
+
+    def spy(self):
+        seen.append(th.get_num_threads())
+        return original_poll(self)
+
+    monkeypatch.setattr(_CoreSharing, "poll", spy)
+    threads = th.get_num_threads()
+    th.set_num_threads(2)
+    try:
+        env = SubprocVecEnv([_dense_env])
+        model = HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=True, **tiny_kwargs)
+        assert _answered_probe(model.get_env()) is not None
+        model.learn(120)
+        assert th.get_num_threads() == 2  # every round gave its threads back
+        env.close()
+    finally:
+        th.set_num_threads(threads)
+    # polls happened inside rounds, between phases of each SAC step
+    assert len(seen) > 2 * (120 - tiny_kwargs["learning_starts"])
+    assert _answered_probe(DummyVecEnv([_dense_env])) is None

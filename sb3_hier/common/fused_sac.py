@@ -22,6 +22,7 @@ Policies that are not of that shape (other activations, gSDE, layer norm, a cust
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import torch as th
@@ -235,6 +236,7 @@ def fused_sac_update(
     gamma: float | th.Tensor,
     tau: float,
     update_target: bool = True,
+    between_phases: Callable[[], None] | None = None,
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step, numerically :func:`~sb3_hier.common.updates.sac_update`, with hand-derived gradients.
 
@@ -244,6 +246,7 @@ def fused_sac_update(
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step.
+    :param between_phases: called after the TD target and after the critic step, as in ``sac_update``.
     :return: the same detached logs as ``sac_update``.
     """
     actor, critic = policy.actor, policy.critic
@@ -264,6 +267,8 @@ def fused_sac_update(
         target_qs = [_forward(q, next_input, relu_last=False)[-1] for q in _q_layers(policy.critic_target)]
         next_q = th.min(th.cat(target_qs, dim=1), dim=1, keepdim=True)[0] - alpha * next_log_prob
         target_q = batch.rewards + (1 - batch.dones) * gamma * next_q
+        if between_phases is not None:
+            between_phases()
 
         # Critic: ∂/∂Q_j of ½ Σ_j mean((Q_j − y)²) is (Q_j − y)/B
         q_input = th.cat([obs, batch.actions], dim=1)
@@ -277,6 +282,8 @@ def fused_sac_update(
             grads, _ = _backward(layers, acts, diff / n, False, weight_grads=True, input_grad=False)
             _set_grads(layers, grads)
         critic.optimizer.step()
+        if between_phases is not None:
+            between_phases()
 
         # Actor: with the just-updated critic, ∂(−min_j Q_j)/∂a flows through the minimising Q only (as th.min does)
         pi_input = th.cat([obs, pi.actions], dim=1)

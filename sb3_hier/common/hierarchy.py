@@ -18,6 +18,7 @@ import io
 import math
 import pathlib
 from collections import deque
+from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -31,7 +32,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
 from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
@@ -149,7 +150,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param overlap_updates_with_env: run each round of gradient steps while the vec env computes the next step
         (``step_async`` → updates → ``step_wait``) instead of after it. The action of that step is then chosen by
         the networks from before the round (one update stale); the number and content of updates are unchanged.
-        It only saves time when the env steps in another process (``SubprocVecEnv``); off by default.
+        It only saves time when the env steps in another process (``SubprocVecEnv``); off by default. There, the
+        round runs on one torch thread while the env process computes and takes all threads back as soon as the env
+        has answered (the pipes are polled between update phases), so the two never fight over the cores.
     :param fused_updates: compute the SAC levels' gradients in closed form
         (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
         distribution objects. Same numbers to float32 rounding, ~15% faster per update. ``"auto"`` (default) uses it
@@ -358,6 +361,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if self.subgoal_tolerance is None:
             self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
         self._fused_levels = self._resolve_fused_updates()
+        self._core_sharing: _CoreSharing | None = None
         self._new_manager_transitions = 0
         self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
@@ -390,7 +394,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
         policy = self._sac_levels()[level]
         update = fused_sac_update if level in self._fused_levels else sac_update
-        return update(policy, ent_coef, batch, gamma, tau, update_target)  # type: ignore[arg-type]
+        between_phases = self._core_sharing.poll if self._core_sharing is not None else None
+        return update(policy, ent_coef, batch, gamma, tau, update_target, between_phases)  # type: ignore[arg-type]
 
     def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
@@ -589,13 +594,23 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             return
         self._train(gradient_steps, batch_size)
 
-    def run_pending_training(self) -> None:
-        """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps)."""
+    def run_pending_training(self, env_answered: Callable[[], bool] | None = None) -> None:
+        """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps).
+
+        :param env_answered: tells whether the env process has sent its step back. When given (``SubprocVecEnv``),
+            the steps run on one torch thread while the env process needs the other core, then on all of them.
+        """
         if self._pending_training is None:
             return
         gradient_steps, batch_size = self._pending_training
         self._pending_training = None
-        self._train(gradient_steps, batch_size)
+        self._core_sharing = _CoreSharing(env_answered) if env_answered is not None else None
+        try:
+            self._train(gradient_steps, batch_size)
+        finally:
+            if self._core_sharing is not None:
+                self._core_sharing.release()
+            self._core_sharing = None
         self.policy.set_training_mode(False)  # back to acting mode for the next action selection
 
     def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
@@ -606,9 +621,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate(self._worker_optimizers())
-        worker_logs = [
-            self._worker_gradient_step(self.replay_buffer.sample(batch_size), step) for step in range(gradient_steps)
-        ]
+        worker_logs = []
+        for step in range(gradient_steps):
+            worker_logs.append(self._worker_gradient_step(self.replay_buffer.sample(batch_size), step))
+            if self._core_sharing is not None:
+                self._core_sharing.poll()
         self._n_updates += gradient_steps
 
         n_manager = self._new_manager_transitions if self.manager_gradient_steps < 0 else self.manager_gradient_steps
@@ -671,6 +688,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_relabel_rate_buffer",
             "_pending_training",
             "_fused_levels",
+            "_core_sharing",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
@@ -752,5 +770,44 @@ class _OverlappedTrainingVecEnv(VecEnvWrapper):
         return self.venv.reset()
 
     def step_wait(self):  # type: ignore[override]
-        self._model.run_pending_training()
+        self._model.run_pending_training(_answered_probe(self.venv))
         return self.venv.step_wait()
+
+
+def _answered_probe(venv: VecEnv) -> Callable[[], bool] | None:
+    """A no-wait "has every env process answered?" check for a (wrapped) ``SubprocVecEnv``, else ``None``."""
+    while isinstance(venv, VecEnvWrapper):
+        venv = venv.venv
+    if not isinstance(venv, SubprocVecEnv):
+        return None  # an in-process env computes inside step_wait: there is no second process to share cores with
+    remotes = venv.remotes
+    return lambda: all(remote.poll() for remote in remotes)
+
+
+class _CoreSharing:
+    """Torch threads during an overlapped round: one while the env process computes, all once it has answered.
+
+    With 2 cores, 2 torch threads plus the env process oversubscribe them and every matmul waits for its slowest
+    thread (measured: worker update 20 → 32 ms, Lift OSC); one thread leaves the env its core but idles the second
+    core once the env is done. Polling the pipes between update phases takes the second core back then.
+
+    :param env_answered: the probe from :func:`_answered_probe`.
+    """
+
+    def __init__(self, env_answered: Callable[[], bool]) -> None:
+        self._env_answered = env_answered
+        self._threads = th.get_num_threads()
+        self._sharing = self._threads > 1 and not env_answered()
+        if self._sharing:
+            th.set_num_threads(1)
+
+    def poll(self) -> None:
+        """Take all threads back if the env process has answered (free when it has not: a pipe poll)."""
+        if self._sharing and self._env_answered():
+            self.release()
+
+    def release(self) -> None:
+        """Restore the thread count of before the round."""
+        if self._sharing:
+            th.set_num_threads(self._threads)
+            self._sharing = False
