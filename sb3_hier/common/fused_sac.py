@@ -40,6 +40,10 @@ _HALF_LOG_2PI = math.log(math.sqrt(2 * math.pi))
 Layers = list[nn.Linear]
 
 
+def _no_op() -> None:
+    pass
+
+
 def _relu_mlp_layers(module: nn.Module, final_relu: bool) -> Layers | None:
     """The Linear layers of ``module`` if it is exactly Linear (ReLU Linear)* [ReLU], else ``None``.
 
@@ -98,12 +102,13 @@ def fused_sac_supported(policy: nn.Module) -> bool:
     return fused_sac_unsupported_reason(policy) is None
 
 
-def _forward(layers: Layers, x: th.Tensor, relu_last: bool) -> list[th.Tensor]:
+def _forward(layers: Layers, x: th.Tensor, relu_last: bool, poll: Callable[[], None] = _no_op) -> list[th.Tensor]:
     """Inputs of every layer followed by the output: ``[x, h_1, …, out]`` (hidden ones after their ReLU).
 
     :param layers: the Linear layers.
     :param x: the input batch.
     :param relu_last: whether the last layer is followed by a ReLU.
+    :param poll: called after every layer (see ``between_phases`` of :func:`fused_sac_update`).
     """
     acts = [x]
     for i, layer in enumerate(layers):
@@ -112,6 +117,7 @@ def _forward(layers: Layers, x: th.Tensor, relu_last: bool) -> list[th.Tensor]:
             h.relu_()
         acts.append(h)
         x = h
+        poll()
     return acts
 
 
@@ -123,6 +129,7 @@ def _backward(
     weight_grads: bool,
     input_grad: bool,
     input_columns: slice | None = None,
+    poll: Callable[[], None] = _no_op,
 ) -> tuple[list[tuple[th.Tensor, th.Tensor]], th.Tensor | None]:
     """Back-propagate ``grad_out`` through the MLP whose activations :func:`_forward` returned.
 
@@ -133,6 +140,7 @@ def _backward(
     :param weight_grads: whether to return (∂L/∂W, ∂L/∂b) per layer (skipped when the weights are frozen).
     :param input_grad: whether to return ∂L/∂x.
     :param input_columns: only these columns of ∂L/∂x are needed (the action part of a Q network's input).
+    :param poll: called after every layer.
     :return: the per-layer gradients (first layer first) and ∂L/∂x (or ``None``).
     """
     grads: list[tuple[th.Tensor, th.Tensor]] = []
@@ -148,6 +156,7 @@ def _backward(
         elif input_grad:
             weight = layers[0].weight if input_columns is None else layers[0].weight[:, input_columns]
             g = th.mm(g, weight)
+        poll()
     grads.reverse()
     return grads, (g if input_grad else None)
 
@@ -168,10 +177,10 @@ def _heads(policy: SACPolicy) -> tuple[nn.Linear, nn.Linear]:
 class _ActorForward:
     """SB3's actor trunk and both heads on a batch: latent MLP, then [μ | ℓ] from one product with the stacked heads."""
 
-    def __init__(self, policy: SACPolicy, obs: th.Tensor) -> None:
+    def __init__(self, policy: SACPolicy, obs: th.Tensor, poll: Callable[[], None] = _no_op) -> None:
         mu, log_std = _heads(policy)
         self.layers = _relu_mlp_layers(policy.actor.latent_pi, final_relu=True) or []
-        self.acts = _forward(self.layers, obs, relu_last=True)
+        self.acts = _forward(self.layers, obs, relu_last=True, poll=poll)
         self.head_weight = th.cat([mu.weight, log_std.weight])
         self.out = th.addmm(th.cat([mu.bias, log_std.bias]), self.acts[-1], self.head_weight.t())
         self.act_dim = mu.out_features
@@ -180,7 +189,9 @@ class _ActorForward:
         """Draw a = tanh(μ + σε) for ``rows`` of the batch (one ``normal_`` call, as ``Normal.rsample`` makes)."""
         return _TanhGaussianSample(self.out[rows, : self.act_dim], self.out[rows, self.act_dim :])
 
-    def backward(self, policy: SACPolicy, rows: slice, grad_mean: th.Tensor, grad_log_std: th.Tensor) -> None:
+    def backward(
+        self, policy: SACPolicy, rows: slice, grad_mean: th.Tensor, grad_log_std: th.Tensor, poll: Callable[[], None]
+    ) -> None:
         """Write the actor's ``.grad`` for ∂L/∂μ and ∂L/∂ℓ given on ``rows`` (the other rows do not enter L)."""
         mu, log_std = _heads(policy)
         grad_out = th.cat([grad_mean, grad_log_std], dim=1)
@@ -191,7 +202,7 @@ class _ActorForward:
         mu.bias.grad, log_std.bias.grad = grad_head_bias[: self.act_dim], grad_head_bias[self.act_dim :]
         if self.layers:
             grad_latent = th.mm(grad_out, self.head_weight)
-            grads, _ = _backward(self.layers, acts, grad_latent, True, weight_grads=True, input_grad=False)
+            grads, _ = _backward(self.layers, acts, grad_latent, True, weight_grads=True, input_grad=False, poll=poll)
             _set_grads(self.layers, grads)
 
 
@@ -246,16 +257,19 @@ def fused_sac_update(
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step.
-    :param between_phases: called after the TD target and after the critic step, as in ``sac_update``.
+    :param between_phases: called after every layer of every forward and backward pass (every ~0.5 ms at 256×256 on
+        one thread; ``sac_update`` calls it only twice): ``overlap_updates_with_env`` polls the env process there. It
+        must not touch the networks.
     :return: the same detached logs as ``sac_update``.
     """
     actor, critic = policy.actor, policy.critic
     obs = batch.observations
     n = obs.shape[0]
+    poll = between_phases if between_phases is not None else _no_op
     current, following = slice(0, n), slice(n, 2 * n)
     with th.no_grad():
         # One actor pass over s and s' (the same weights serve both in SB3's step); ε is drawn for s first, as SB3 does
-        actor_pass = _ActorForward(policy, th.cat([obs, batch.next_observations]))
+        actor_pass = _ActorForward(policy, th.cat([obs, batch.next_observations]), poll)
         pi = actor_pass.sample(current)
     alpha = ent_coef.value()
     ent_coef_loss = ent_coef.update(pi.log_prob)  # its own tiny autograd graph on log α
@@ -264,11 +278,9 @@ def fused_sac_update(
         next_pi = actor_pass.sample(following)
         next_actions, next_log_prob = next_pi.actions, next_pi.log_prob
         next_input = th.cat([batch.next_observations, next_actions], dim=1)
-        target_qs = [_forward(q, next_input, relu_last=False)[-1] for q in _q_layers(policy.critic_target)]
+        target_qs = [_forward(q, next_input, relu_last=False, poll=poll)[-1] for q in _q_layers(policy.critic_target)]
         next_q = th.min(th.cat(target_qs, dim=1), dim=1, keepdim=True)[0] - alpha * next_log_prob
         target_q = batch.rewards + (1 - batch.dones) * gamma * next_q
-        if between_phases is not None:
-            between_phases()
 
         # Critic: ∂/∂Q_j of ½ Σ_j mean((Q_j − y)²) is (Q_j − y)/B
         q_input = th.cat([obs, batch.actions], dim=1)
@@ -276,30 +288,30 @@ def fused_sac_update(
         critic_loss = obs.new_zeros(())
         critic.optimizer.zero_grad()
         for layers in q_layers:
-            acts = _forward(layers, q_input, relu_last=False)
+            acts = _forward(layers, q_input, relu_last=False, poll=poll)
             diff = acts[-1] - target_q
             critic_loss = critic_loss + 0.5 * diff.pow(2).mean()
-            grads, _ = _backward(layers, acts, diff / n, False, weight_grads=True, input_grad=False)
+            grads, _ = _backward(layers, acts, diff / n, False, weight_grads=True, input_grad=False, poll=poll)
             _set_grads(layers, grads)
         critic.optimizer.step()
-        if between_phases is not None:
-            between_phases()
 
         # Actor: with the just-updated critic, ∂(−min_j Q_j)/∂a flows through the minimising Q only (as th.min does)
         pi_input = th.cat([obs, pi.actions], dim=1)
         actions_cols = slice(obs.shape[1], None)
-        q_acts = [_forward(layers, pi_input, relu_last=False) for layers in q_layers]
+        q_acts = [_forward(layers, pi_input, relu_last=False, poll=poll) for layers in q_layers]
         q_pi = th.cat([acts[-1] for acts in q_acts], dim=1)
         min_q_pi, argmin = th.min(q_pi, dim=1, keepdim=True)
         actor_loss = (alpha * pi.log_prob - min_q_pi).mean()
         grad_actions = th.zeros_like(pi.actions)
         for j, (layers, acts) in enumerate(zip(q_layers, q_acts)):
             grad_q = (argmin == j).to(obs.dtype) * (-1.0 / n)
-            _, grad_a = _backward(layers, acts, grad_q, False, weight_grads=False, input_grad=True, input_columns=actions_cols)
+            _, grad_a = _backward(
+                layers, acts, grad_q, False, weight_grads=False, input_grad=True, input_columns=actions_cols, poll=poll
+            )
             assert grad_a is not None
             grad_actions.add_(grad_a)
         actor.optimizer.zero_grad()
-        actor_pass.backward(policy, current, *pi.grads(grad_actions, float(alpha) / n))
+        actor_pass.backward(policy, current, *pi.grads(grad_actions, float(alpha) / n), poll=poll)
         actor.optimizer.step()
 
         if update_target:
@@ -314,7 +326,9 @@ def fused_sac_update(
 _LOG_LIKELIHOOD_CHUNK = 1280
 
 
-def fused_log_likelihood(policy: SACPolicy, observations: th.Tensor, actions: th.Tensor) -> th.Tensor:
+def fused_log_likelihood(
+    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, between_chunks: Callable[[], None] = _no_op
+) -> th.Tensor:
     """log π(a | s) of given scaled actions, numerically SB3's ``SquashedDiagGaussianDistribution.log_prob``.
 
     Used by the off-policy correction on (batch × candidates × c) rows at once, where SB3's distribution objects
@@ -323,12 +337,17 @@ def fused_log_likelihood(policy: SACPolicy, observations: th.Tensor, actions: th
     :param policy: a ``SACPolicy`` accepted by :func:`fused_sac_supported`.
     :param observations: ``(N, obs_dim)``.
     :param actions: scaled actions in [-1, 1], ``(N, act_dim)``.
+    :param between_chunks: called after each chunk of rows (the overlap's env poll, as in :func:`fused_sac_update`).
     :return: ``(N,)`` log-likelihoods.
     """
     if len(observations) > _LOG_LIKELIHOOD_CHUNK:
         # Same numbers, ~10% faster than one pass over 12,800 rows, whose activations spill to memory
         chunks = zip(observations.split(_LOG_LIKELIHOOD_CHUNK), actions.split(_LOG_LIKELIHOOD_CHUNK))
-        return th.cat([fused_log_likelihood(policy, o, a) for o, a in chunks])
+        out = []
+        for obs_chunk, actions_chunk in chunks:
+            out.append(fused_log_likelihood(policy, obs_chunk, actions_chunk))
+            between_chunks()
+        return th.cat(out)
     with th.no_grad():
         heads = _ActorForward(policy, observations).out
         act_dim = _heads(policy)[0].out_features
