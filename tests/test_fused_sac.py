@@ -14,7 +14,7 @@ import torch as th
 from stable_baselines3 import SAC
 from torch import nn
 
-from sb3_hier.common.fused_sac import fused_log_likelihood, fused_sac_unsupported_reason, fused_sac_update
+from sb3_hier.common.fused_sac import _adam_step, fused_log_likelihood, fused_sac_unsupported_reason, fused_sac_update
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, sac_update
 from sb3_hier.hsac import HierarchicalSAC
 
@@ -179,3 +179,31 @@ def test_hsac_learns_the_same_with_and_without_fused_updates(tiny_kwargs):
     obs = np.zeros((1, runs[True].observation_space.shape[0]), np.float32)
     actions = [runs[fused].predict(obs, deterministic=True)[0] for fused in (True, False)]
     np.testing.assert_allclose(actions[0], actions[1], atol=1e-5)
+
+
+@pytest.mark.parametrize(
+    "adam_kwargs",
+    [{"fused": True}, {"fused": True, "weight_decay": 0.01}, {"fused": True, "amsgrad": True}, {}],
+    ids=["fused", "fused-weight-decay", "amsgrad-falls-back", "for-loop-falls-back"],
+)
+def test_direct_adam_kernel_equals_optimizer_step(adam_kwargs):
+    g = th.Generator().manual_seed(0)
+    shapes = [(16, 5), (16,), (1, 16), (1,)]
+    reference = [nn.Parameter(th.randn(*shape, generator=g)) for shape in shapes]
+    direct = [nn.Parameter(p.detach().clone()) for p in reference]
+    opt_ref = th.optim.Adam(reference, lr=1e-2, **adam_kwargs)
+    opt_direct = th.optim.Adam(direct, lr=1e-2, **adam_kwargs)
+    for step in range(5):
+        if step == 3:  # SB3's learning-rate schedule writes param_group["lr"] between rounds
+            for opt in (opt_ref, opt_direct):
+                opt.param_groups[0]["lr"] = 3e-3
+        for p, q in zip(reference, direct):
+            p.grad = th.randn(p.shape, generator=g)
+            q.grad = p.grad.clone()
+        opt_ref.step()
+        _adam_step(opt_direct)
+    for p, q in zip(reference, direct):
+        th.testing.assert_close(q, p, rtol=0, atol=0)
+    for p, q in zip(reference, direct):
+        for key, value in opt_ref.state[p].items():
+            th.testing.assert_close(opt_direct.state[q][key], value, rtol=0, atol=0)

@@ -152,7 +152,8 @@ def _backward(
         if weight_grads:
             grads.append((th.mm(g.t(), acts[i]), g.sum(0)))
         if i > 0:
-            g = th.mm(g, layers[i].weight)
+            # a one-unit layer (a Q head) back-propagates an outer product: broadcasting is exact and 5× cheaper
+            g = g * layers[i].weight if g.shape[1] == 1 else th.mm(g, layers[i].weight)
         elif input_grad:
             weight = layers[0].weight if input_columns is None else layers[0].weight[:, input_columns]
             g = th.mm(g, weight)
@@ -165,6 +166,46 @@ def _set_grads(layers: Layers, grads: list[tuple[th.Tensor, th.Tensor]]) -> None
     for layer, (gw, gb) in zip(layers, grads):
         layer.weight.grad = gw
         layer.bias.grad = gb
+
+
+def _adam_step(optimizer: th.optim.Optimizer) -> None:
+    """``optimizer.step()``; for a fused torch Adam past its first step, the same kernel without the Python around it.
+
+    ``Adam.step`` spends ~0.3 ms per call regrouping tensors and checking options before its 0.2 ms kernel; here the
+    lists come straight from its state. Anything unusual (first step, AMSGrad, a tensor lr, …) takes the normal path.
+    """
+    if type(optimizer) is not th.optim.Adam:
+        optimizer.step()
+        return
+    for group in optimizer.param_groups:
+        simple = group["fused"] and not (group["amsgrad"] or group["capturable"] or group["differentiable"])
+        params = [p for p in group["params"] if p.grad is not None]
+        initialised = all(optimizer.state.get(p) for p in params)
+        if not simple or group.get("decoupled_weight_decay") or not isinstance(group["lr"], float) or not initialised:
+            optimizer.step()
+            return
+    for group in optimizer.param_groups:
+        params = [p for p in group["params"] if p.grad is not None]
+        states: list[dict[str, Any]] = [optimizer.state[p] for p in params]
+        steps = [state["step"] for state in states]
+        grads = [p.grad for p in params if p.grad is not None]
+        th._foreach_add_(steps, 1)
+        beta1, beta2 = group["betas"]
+        th._fused_adam_(
+            params,
+            grads,
+            [state["exp_avg"] for state in states],
+            [state["exp_avg_sq"] for state in states],
+            [],
+            steps,
+            amsgrad=False,
+            lr=group["lr"],
+            beta1=float(beta1),
+            beta2=float(beta2),
+            weight_decay=group["weight_decay"],
+            eps=group["eps"],
+            maximize=group["maximize"],
+        )
 
 
 def _heads(policy: SACPolicy) -> tuple[nn.Linear, nn.Linear]:
@@ -236,8 +277,48 @@ class _TanhGaussianSample:
         return grad_u, grad_log_std
 
 
-def _q_layers(critic: ContinuousCritic) -> list[Layers]:
-    return [_relu_mlp_layers(q, final_relu=False) or [] for q in critic.q_networks]
+class _QEnsemble:
+    """The Q networks of SB3's ``ContinuousCritic`` (``n_critics`` Linear/ReLU stacks on cat(s, a)).
+
+    (Running their first layers as one wider product, or all of them as one batched ``baddbmm``, measured no faster on
+    this CPU, so each network runs on its own.)
+
+    :param critic: the critic.
+    """
+
+    def __init__(self, critic: ContinuousCritic) -> None:
+        self.nets = [_relu_mlp_layers(q, final_relu=False) or [] for q in critic.q_networks]
+
+    def forward(self, x: th.Tensor, poll: Callable[[], None]) -> list[list[th.Tensor]]:
+        """Every network's :func:`_forward` list ``[x, h_1, …, Q_j]``."""
+        return [_forward(net, x, relu_last=False, poll=poll) for net in self.nets]
+
+    def backward_weights(self, acts: list[list[th.Tensor]], grads_q: list[th.Tensor], poll: Callable[[], None]) -> None:
+        """Write every network's ``.grad`` for ∂L/∂Q_j = ``grads_q[j]``."""
+        for net, net_acts, grad_q in zip(self.nets, acts, grads_q):
+            grads, _ = _backward(net, net_acts, grad_q, False, weight_grads=True, input_grad=False, poll=poll)
+            _set_grads(net, grads)
+
+    def action_grads(
+        self, acts: list[list[th.Tensor]], argmin: th.Tensor, grad_min_q: float, columns: slice, poll: Callable[[], None]
+    ) -> th.Tensor:
+        """∂L/∂a for L = ``grad_min_q`` · Σ_b min_j Q_j(s_b, a_b): each row back-propagates through its minimising Q only.
+
+        Autograd sends zero rows through the other networks; skipping them is exact and halves the work
+        (measured −0.4 ms per step at 256×256, batch 256).
+        """
+        x = acts[0][0]
+        out = x.new_zeros((x.shape[0], x.shape[1] - columns.start))
+        for j, (net, net_acts) in enumerate(zip(self.nets, acts)):
+            rows = (argmin[:, 0] == j).nonzero()[:, 0]
+            if len(rows) == 0:
+                continue
+            picked = [x] + [a.index_select(0, rows) for a in net_acts[1:]]
+            grad_q = x.new_full((len(rows), 1), grad_min_q)
+            _, g = _backward(net, picked, grad_q, False, weight_grads=False, input_grad=True, input_columns=columns, poll=poll)
+            assert g is not None
+            out.index_copy_(0, rows, g)
+        return out
 
 
 def fused_sac_update(
@@ -278,41 +359,32 @@ def fused_sac_update(
         next_pi = actor_pass.sample(following)
         next_actions, next_log_prob = next_pi.actions, next_pi.log_prob
         next_input = th.cat([batch.next_observations, next_actions], dim=1)
-        target_qs = [_forward(q, next_input, relu_last=False, poll=poll)[-1] for q in _q_layers(policy.critic_target)]
+        target_qs = [acts[-1] for acts in _QEnsemble(policy.critic_target).forward(next_input, poll)]
         next_q = th.min(th.cat(target_qs, dim=1), dim=1, keepdim=True)[0] - alpha * next_log_prob
         target_q = batch.rewards + (1 - batch.dones) * gamma * next_q
 
         # Critic: ∂/∂Q_j of ½ Σ_j mean((Q_j − y)²) is (Q_j − y)/B
         q_input = th.cat([obs, batch.actions], dim=1)
-        q_layers = _q_layers(critic)
-        critic_loss = obs.new_zeros(())
+        q_nets = _QEnsemble(critic)
+        q_acts = q_nets.forward(q_input, poll)
+        diffs = [acts[-1] - target_q for acts in q_acts]
+        critic_loss = sum(0.5 * diff.pow(2).mean() for diff in diffs)
+        assert isinstance(critic_loss, th.Tensor)
         critic.optimizer.zero_grad()
-        for layers in q_layers:
-            acts = _forward(layers, q_input, relu_last=False, poll=poll)
-            diff = acts[-1] - target_q
-            critic_loss = critic_loss + 0.5 * diff.pow(2).mean()
-            grads, _ = _backward(layers, acts, diff / n, False, weight_grads=True, input_grad=False, poll=poll)
-            _set_grads(layers, grads)
-        critic.optimizer.step()
+        q_nets.backward_weights(q_acts, [diff / n for diff in diffs], poll)
+        _adam_step(critic.optimizer)
 
         # Actor: with the just-updated critic, ∂(−min_j Q_j)/∂a flows through the minimising Q only (as th.min does)
         pi_input = th.cat([obs, pi.actions], dim=1)
         actions_cols = slice(obs.shape[1], None)
-        q_acts = [_forward(layers, pi_input, relu_last=False, poll=poll) for layers in q_layers]
+        q_acts = q_nets.forward(pi_input, poll)
         q_pi = th.cat([acts[-1] for acts in q_acts], dim=1)
         min_q_pi, argmin = th.min(q_pi, dim=1, keepdim=True)
         actor_loss = (alpha * pi.log_prob - min_q_pi).mean()
-        grad_actions = th.zeros_like(pi.actions)
-        for j, (layers, acts) in enumerate(zip(q_layers, q_acts)):
-            grad_q = (argmin == j).to(obs.dtype) * (-1.0 / n)
-            _, grad_a = _backward(
-                layers, acts, grad_q, False, weight_grads=False, input_grad=True, input_columns=actions_cols, poll=poll
-            )
-            assert grad_a is not None
-            grad_actions.add_(grad_a)
+        grad_actions = q_nets.action_grads(q_acts, argmin, -1.0 / n, actions_cols, poll)
         actor.optimizer.zero_grad()
         actor_pass.backward(policy, current, *pi.grads(grad_actions, float(alpha) / n), poll=poll)
-        actor.optimizer.step()
+        _adam_step(actor.optimizer)
 
         if update_target:
             polyak_update_(_params([critic]), _params([policy.critic_target]), tau)
