@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import platform
 import statistics
 import subprocess
@@ -204,6 +205,13 @@ def main() -> None:
         args.algos = ["sac", "hsac"] + (["sbx"] if importlib.util.find_spec("sbx") else [])
     if args.threads:
         th.set_num_threads(args.threads)
+    spin_settings = {k: os.environ[k] for k in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY") if k in os.environ}
+    if "hsac-overlap" in args.algos and not spin_settings and th.get_num_threads() > 1:
+        print(
+            "note: hsac-overlap without GOMP_SPINCOUNT: torch's idle OpenMP thread spins ~7 ms on the env's core after "
+            "each parallel region (see docs/benchmarks.md); GOMP_SPINCOUNT=20000 before starting Python avoids it",
+            flush=True,
+        )
     if args.clock == "cpu":
         PhaseTimer.clock = time.process_time  # type: ignore[assignment]
 
@@ -246,6 +254,7 @@ def main() -> None:
             "steps": args.steps,
             "repeats": args.repeats,
             "torch_threads": th.get_num_threads(),
+            "openmp_env": spin_settings,
             "clock": args.clock,
             "steps_per_s": results,
             "median_steps_per_s": medians,

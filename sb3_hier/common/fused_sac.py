@@ -370,7 +370,7 @@ def fused_sac_update(
         diffs = [acts[-1] - target_q for acts in q_acts]
         critic_loss = sum(0.5 * diff.pow(2).mean() for diff in diffs)
         assert isinstance(critic_loss, th.Tensor)
-        critic.optimizer.zero_grad()
+        # no zero_grad: every critic parameter's .grad is overwritten below (SB3 zeroes, then accumulates into zeros)
         q_nets.backward_weights(q_acts, [diff / n for diff in diffs], poll)
         _adam_step(critic.optimizer)
 
@@ -382,7 +382,6 @@ def fused_sac_update(
         min_q_pi, argmin = th.min(q_pi, dim=1, keepdim=True)
         actor_loss = (alpha * pi.log_prob - min_q_pi).mean()
         grad_actions = q_nets.action_grads(q_acts, argmin, -1.0 / n, actions_cols, poll)
-        actor.optimizer.zero_grad()
         actor_pass.backward(policy, current, *pi.grads(grad_actions, float(alpha) / n), poll=poll)
         _adam_step(actor.optimizer)
 
