@@ -208,7 +208,7 @@ def main() -> None:
     spin_settings = {k: os.environ[k] for k in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY") if k in os.environ}
     if "hsac-overlap" in args.algos and not spin_settings and th.get_num_threads() > 1:
         print(
-            "note: hsac-overlap without GOMP_SPINCOUNT: torch's idle OpenMP thread spins ~7 ms on the env's core after "
+            "note: hsac-overlap without GOMP_SPINCOUNT: torch's idle OpenMP thread keeps spinning on the env's core after "
             "each parallel region (see docs/benchmarks.md); GOMP_SPINCOUNT=20000 before starting Python avoids it",
             flush=True,
         )

@@ -54,3 +54,12 @@ def test_subprocess_env_refuses_the_cpu_clock(tmp_path):
 @pytest.mark.skipif(importlib.util.find_spec("sbx") is not None, reason="sbx installed: it is in the default set")
 def test_default_algorithms_without_sbx(tmp_path):
     assert set(_run(tmp_path)["median_steps_per_s"]) == {"sac", "hsac"}
+
+
+def test_sac_step_benchmark_prints_every_timing():
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "sac_step.py"), "--net-arch", "8", "--batch-size", "8"]
+    cmd += ["--relabel-rows", "300", "--iters", "2", "--repeats", "1", "--obs-dim", "4", "--act-dim", "2"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for name in ("SB3 SAC.train", "sac_update (autograd)", "fused_sac_update", "relabel log-likelihood, fused"):
+        assert name in proc.stdout
