@@ -15,8 +15,14 @@ The gradients, per sample and per action dim (u = μ + σε, a = tanh u, σ = ex
   ∂L/∂a = (−∂Q_{j*}/∂a + α · 2a/(1 − a² + 10⁻⁶))/B, ∂L/∂u = ∂L/∂a · (1 − a²), ∂L/∂μ = ∂L/∂u and
   ∂L/∂ℓ = (∂L/∂u · σε − α/B) · 1[−20 ≤ ℓ ≤ 2] (the Gaussian term's dependence on μ and σ through u cancels exactly).
 
-Policies that are not of that shape (other activations, gSDE, layer norm, a custom features extractor) are refused by
-:func:`fused_sac_supported` and keep the autograd path.
+Less work than autograd, with the same numbers: one actor pass over [s; s'] (SB3 runs the same weights twice); μ and
+log-σ heads as one product; −min_j Q_j back-propagated only through each row's minimising network (autograd sends
+zero rows through the others); outer products by broadcasting; no ``zero_grad`` (every ``.grad`` is overwritten);
+Adam's fused kernel without ``Optimizer.step``'s per-call regrouping. Figures: ``benchmarks/sac_step.py`` and
+docs/benchmarks.md §1c.
+
+Policies that are not of that shape (other activations, gSDE, layer norm, a custom features extractor) are named by
+:func:`fused_sac_unsupported_reason` and keep the autograd path.
 """
 
 from __future__ import annotations
