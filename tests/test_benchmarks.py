@@ -2,6 +2,7 @@
 
 import importlib.util
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -36,6 +37,8 @@ def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
 def test_throughput_benchmark_with_subprocess_env_and_env_kwargs(tmp_path):
     result = _run(tmp_path, "--algos", "hsac", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50")
     assert result["vec_env"] == {"hsac": "SubprocVecEnv", "hsac-overlap": "SubprocVecEnv"}
+    # the OpenMP spin settings of the run are recorded (the subprocess inherits this process's environment)
+    assert result["openmp_env"] == {k: os.environ[k] for k in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY") if k in os.environ}
     assert result["env_kwargs"] == {"horizon": 50}
     assert result["median_steps_per_s"]["hsac-overlap"] > 0
 

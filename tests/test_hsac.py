@@ -422,3 +422,34 @@ def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs,
     # polls happened inside rounds, between phases of each SAC step
     assert len(seen) > 2 * (120 - tiny_kwargs["learning_starts"])
     assert _answered_probe(DummyVecEnv([_dense_env])) is None
+
+
+def test_overlapped_round_trains_on_one_thread_until_the_env_answers(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", _dense_env(), overlap_updates_with_env=True, **tiny_kwargs)
+    model.learn(tiny_kwargs["learning_starts"] + 20)  # buffers filled, a round deferred
+    threads_seen: list[int] = []
+    original = model._worker_gradient_step
+
+    def spy(batch, step):
+        threads_seen.append(th.get_num_threads())
+        return original(batch, step)
+
+    model._worker_gradient_step = spy
+    threads = th.get_num_threads()
+    th.set_num_threads(2)
+    try:
+        # env still computing for the whole round: every step on one thread, both threads back afterwards
+        model._pending_training = (2, tiny_kwargs["batch_size"])
+        model.run_pending_training(lambda: False)
+        assert threads_seen == [1, 1] and th.get_num_threads() == 2
+        # env answers during the first step: the first poll takes the second thread back for the next step
+        answers = iter([False, True])
+        model._pending_training = (2, tiny_kwargs["batch_size"])
+        model.run_pending_training(lambda: next(answers, True))
+        assert threads_seen[2:] == [1, 2] and th.get_num_threads() == 2
+        # no env process to share with (DummyVecEnv): the round keeps all threads
+        model._pending_training = (1, tiny_kwargs["batch_size"])
+        model.run_pending_training(None)
+        assert threads_seen[4:] == [2]
+    finally:
+        th.set_num_threads(threads)

@@ -404,7 +404,7 @@ _LOG_LIKELIHOOD_CHUNK = 1280
 
 
 def fused_log_likelihood(
-    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, between_chunks: Callable[[], None] = _no_op
+    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, between_chunks: Callable[[], None] | None = None
 ) -> th.Tensor:
     """log π(a | s) of given scaled actions, numerically SB3's ``SquashedDiagGaussianDistribution.log_prob``.
 
@@ -423,7 +423,8 @@ def fused_log_likelihood(
         out = []
         for obs_chunk, actions_chunk in chunks:
             out.append(fused_log_likelihood(policy, obs_chunk, actions_chunk))
-            between_chunks()
+            if between_chunks is not None:
+                between_chunks()
         return th.cat(out)
     with th.no_grad():
         heads = _ActorForward(policy, observations).out

@@ -152,12 +152,12 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         the networks from before the round (one update stale); the number and content of updates are unchanged.
         It only saves time when the env steps in another process (``SubprocVecEnv``); off by default. There, the
         round runs on one torch thread while the env process computes and takes all threads back as soon as the env
-        has answered (the pipes are polled between update phases), so the two never fight over the cores.
+        has answered (the pipes are polled after every layer of the update), so the two never fight over the cores.
     :param fused_updates: compute the SAC levels' gradients in closed form
         (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
-        distribution objects. Same numbers to float32 rounding, ~15% faster per update. ``"auto"`` (default) uses it
-        for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError`` otherwise); ``False`` keeps
-        the autograd reference everywhere.
+        distribution objects. Same numbers to float32 rounding, ~20% less time per update (``benchmarks/sac_step.py``).
+        ``"auto"`` (default) uses it for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError``
+        otherwise); ``False`` keeps the autograd reference everywhere.
     :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
     :param replay_buffer_kwargs: its extra kwargs.
     :param optimize_memory_usage: SB3's memory-efficient worker buffer.

@@ -10,7 +10,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from torch import nn
 
-from sb3_hier.common.fused_sac import _no_op, fused_log_likelihood
+from sb3_hier.common.fused_sac import fused_log_likelihood
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm, check_ent_coef
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.hsac.policies import HierarchicalSACPolicy
@@ -82,7 +82,7 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
 
     def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         if "worker" in self._fused_levels:
-            poll = self._core_sharing.poll if self._core_sharing is not None else _no_op
+            poll = self._core_sharing.poll if self._core_sharing is not None else None
             return fused_log_likelihood(self.policy.worker, worker_obs, actions, poll)  # type: ignore[arg-type]
         return super()._relabel_log_likelihood(worker_obs, actions)
 
