@@ -2,19 +2,25 @@
 
 * ``sb3_hier/PointMass-v0`` (sparse) and ``sb3_hier/PointMassDense-v0`` … a fast pure-numpy 2-D point mass that
   must reach a far target (tests, docs, benchmarks).
+* ``sb3_hier/PointUMaze-v0`` (dense, deceptive), ``sb3_hier/PointUMaze2x-v0`` (twice the size) and
+  ``sb3_hier/PointUMazeSparse-v0`` … HIRO's U-maze with the same point mass (:mod:`sb3_hier.envs.maze`).
 * ``sb3_hier/Panda{Reach,Lift,PickPlace,Stack}-v0`` … robosuite Panda tasks (robosuite is imported lazily, on make).
 """
 
 from gymnasium.envs.registration import register, registry
 
+from sb3_hier.envs.maze import PointMazeEnv
 from sb3_hier.envs.point import PointMassEnv
 
-__all__ = ["PointMassEnv", "register_envs"]
+__all__ = ["PointMassEnv", "PointMazeEnv", "register_envs"]
 
 #: id -> (entry point, default kwargs)
 ENV_SPECS: dict[str, tuple[str, dict]] = {
     "sb3_hier/PointMass-v0": ("sb3_hier.envs.point:PointMassEnv", {}),
     "sb3_hier/PointMassDense-v0": ("sb3_hier.envs.point:PointMassEnv", {"reward_type": "dense"}),
+    "sb3_hier/PointUMaze-v0": ("sb3_hier.envs.maze:PointMazeEnv", {}),
+    "sb3_hier/PointUMaze2x-v0": ("sb3_hier.envs.maze:PointMazeEnv", {"scale": 2.0}),
+    "sb3_hier/PointUMazeSparse-v0": ("sb3_hier.envs.maze:PointMazeEnv", {"reward_type": "sparse"}),
     "sb3_hier/PandaReach-v0": ("sb3_hier.envs.panda:PandaEnv", {"task": "Reach"}),
     "sb3_hier/PandaLift-v0": ("sb3_hier.envs.panda:PandaEnv", {"task": "Lift"}),
     "sb3_hier/PandaPickPlace-v0": ("sb3_hier.envs.panda:PandaEnv", {"task": "PickPlace"}),
