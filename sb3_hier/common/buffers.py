@@ -167,6 +167,13 @@ class ManagerSegmentBuffer:
         self.pos = (self.pos + 1) % self.buffer_size
         self.full = self.full or self.pos == 0
 
+    def pending_goal(self, env_idx: int) -> np.ndarray:
+        """The goal the manager emitted at the start of env ``env_idx``'s open segment.
+
+        :param env_idx: the env.
+        """
+        return self._pending_goal[env_idx].copy()
+
     def pending_lengths(self) -> np.ndarray:
         """Steps recorded so far in each env's open segment (0 where none is open)."""
         return self._pending_length.copy()

@@ -136,6 +136,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         ``manager_reward_scale`` = 0.1 — the effective temperature α / scale then starts at SB3's default of 1. With
         SB3's plain ``"auto"`` (α₀ = 1) and lr 1e-4, α stays near 1 for the first 10⁵ steps and swamps rewards of
         size 0.1 (measured: a sparse point-mass manager then stays uniform).
+    :param manager_ent_coef_learning_rate: Adam learning rate of the manager's learned α (``None``: the manager's
+        learning rate, as SB3 does for one level).
     :param manager_reward_scale: R = scale × Σ env rewards over the segment. Default 0.1 (HIRO): the sum over c = 10
         steps is then on the scale of one env reward, so the manager's Q-values and losses stay comparable to a flat
         agent's whatever c is.
@@ -145,8 +147,15 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param relabel_samples: Gaussian candidates around the achieved change (8 in HIRO: 10 candidates in all).
     :param relabel_threshold: relabel only when the stored goal's mean per-step log-likelihood of the recorded
         actions is below this (the seed's variant); ``None`` always takes the argmax, as HIRO.
-    :param subgoal_tolerance: distance under which a sub-goal counts as reached in ``rollout/subgoal_reached``
-        (default: 10% of ‖goal_range‖).
+    :param subgoal_tolerance: distance under which a sub-goal counts as reached (``rollout/subgoal_reached`` and
+        ``replan_on_subgoal_reached``; default: 10% of ‖goal_range‖).
+    :param worker_bootstraps_through_termination: the worker's TD target ignores the env's ``terminated`` (HIRO: the
+        worker's task — reach g — does not end when the env's episode does); ``False`` cuts it there as flat SAC does.
+    :param replan_on_subgoal_reached: the manager acts as soon as the worker is within ``subgoal_tolerance`` of its
+        sub-goal, not only every ``manager_period`` steps (the segment is then shorter than c).
+    :param hide_goal_dims_from_worker: zero the goal dims' absolute values in the worker's input (HIRO's
+        ``ZERO_OBS``): the worker sees only where to go relative to itself, so what it learns transfers across the
+        state space.
     :param overlap_updates_with_env: run each round of gradient steps while the vec env computes the next step
         (``step_async`` → updates → ``step_wait``) instead of after it. The action of that step is then chosen by
         the networks from before the round (one update stale); the number and content of updates are unchanged.
@@ -199,6 +208,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         manager_tau: float = 0.005,
         manager_gradient_steps: int = -1,
         manager_ent_coef: float | str = "auto_0.1",
+        manager_ent_coef_learning_rate: float | None = None,
         manager_reward_scale: float = 0.1,
         intrinsic_reward_scale: float = 1.0,
         worker_env_reward_weight: float = 0.0,
@@ -206,6 +216,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         relabel_samples: int = 8,
         relabel_threshold: float | None = None,
         subgoal_tolerance: float | None = None,
+        worker_bootstraps_through_termination: bool = False,
+        replan_on_subgoal_reached: bool = False,
+        hide_goal_dims_from_worker: bool = False,
         overlap_updates_with_env: bool = False,
         fused_updates: bool | str = "auto",
         replay_buffer_class: type[ReplayBuffer] | None = None,
@@ -257,6 +270,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.manager_tau = manager_tau
         self.manager_gradient_steps = manager_gradient_steps
         self.manager_ent_coef = manager_ent_coef
+        self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
         self.manager_reward_scale = manager_reward_scale
         self.intrinsic_reward_scale = intrinsic_reward_scale
         self.worker_env_reward_weight = worker_env_reward_weight
@@ -264,6 +278,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.relabel_samples = relabel_samples
         self.relabel_threshold = relabel_threshold
         self.subgoal_tolerance = subgoal_tolerance
+        self.worker_bootstraps_through_termination = worker_bootstraps_through_termination
+        self.replan_on_subgoal_reached = replan_on_subgoal_reached
+        self.hide_goal_dims_from_worker = hide_goal_dims_from_worker
         self.overlap_updates_with_env = overlap_updates_with_env
         self.fused_updates = fused_updates
         self._pending_training: tuple[int, int] | None = None
@@ -303,9 +320,16 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self.relabel_threshold = _check_finite("relabel_threshold", self.relabel_threshold)
         if self.subgoal_tolerance is not None:
             self.subgoal_tolerance = _check_finite("subgoal_tolerance", self.subgoal_tolerance, minimum=0.0, strict=True)
+        if self.manager_ent_coef_learning_rate is not None:
+            self.manager_ent_coef_learning_rate = _check_finite(
+                "manager_ent_coef_learning_rate", self.manager_ent_coef_learning_rate, minimum=0.0, strict=True
+            )
+        for name in ("worker_bootstraps_through_termination", "replan_on_subgoal_reached", "hide_goal_dims_from_worker"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise TypeError(f"{name}={getattr(self, name)!r}: must be True or False")
         if not (self.fused_updates is True or self.fused_updates is False or self.fused_updates == "auto"):
             raise ValueError(f"fused_updates={self.fused_updates!r}: must be True, False or 'auto'")
-        for name in ("goal_dims", "goal_range", "manager_period", "manager_ent_coef", "ent_coef"):
+        for name in ("goal_dims", "goal_range", "manager_period", "manager_ent_coef", "ent_coef", "hide_goal_dims"):
             if name in self.policy_kwargs:
                 raise ValueError(f"policy_kwargs[{name!r}] is set by the algorithm; pass {name}=... to {type(self).__name__}")
 
@@ -317,7 +341,18 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "manager_period": self.manager_period,
             "manager_lr_schedule": self.manager_lr_schedule,
             "manager_ent_coef": self.manager_ent_coef,
+            "manager_ent_coef_learning_rate": self.manager_ent_coef_learning_rate,
+            "hide_goal_dims": self.hide_goal_dims_from_worker,
+            "replan_tolerance": self._replan_tolerance(),
         }
+
+    def _replan_tolerance(self) -> float | None:
+        """The distance at which the manager re-plans early (``None``: only every ``manager_period`` steps)."""
+        if not self.replan_on_subgoal_reached:
+            return None
+        if self.subgoal_tolerance is not None:
+            return float(self.subgoal_tolerance)
+        return default_subgoal_tolerance(np.asarray(self.goal_range, dtype=np.float32))
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -365,6 +400,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._new_manager_transitions = 0
         self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
+        self._subgoal_remaining_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._relabel_rate_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._reset_training_goals()
 
@@ -403,7 +439,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
         :param actions: recorded scaled actions, ``(N, act_dim)``.
         """
-        return self.policy.worker_log_likelihood(worker_obs, actions)
+        return self.policy.worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed everything SB3 seeds, plus the warm-up goal sampler (which SB3 knows nothing of).
@@ -513,21 +549,33 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         worker_reward = self.intrinsic_reward_scale * intrinsic_reward(obs, goals, next_obs, dims)
         if self.worker_env_reward_weight != 0.0:
             worker_reward = worker_reward + self.worker_env_reward_weight * reward
+        # HIRO: the worker's episode is its goal, so env termination does not end its TD target (the next state's
+        # value is still bootstrapped); truncations bootstrap either way
+        worker_dones = np.zeros_like(dones) if self.worker_bootstraps_through_termination else dones
         replay_buffer.add(
-            np.concatenate([obs, goals], axis=1),
-            np.concatenate([next_obs, next_goals], axis=1),
+            self.policy.worker_input_np(obs, goals),
+            self.policy.worker_input_np(next_obs, next_goals),
             buffer_action,
             worker_reward.astype(np.float32),
-            dones,
+            worker_dones,
             infos,
         )
 
         lengths = self.manager_buffer.record_step(obs, buffer_action, self.manager_reward_scale * np.asarray(reward))
         tolerance = float(self.subgoal_tolerance or 0.0)
-        for i in np.flatnonzero(dones | (lengths >= self.manager_period)):
+        distance_left = np.linalg.norm(next_goals, axis=1)
+        segment_over = dones | (lengths >= self.manager_period)
+        if self.replan_on_subgoal_reached:
+            segment_over |= distance_left <= tolerance
+        for i in np.flatnonzero(segment_over):
             truncated = bool(dones[i]) and bool(infos[i].get("TimeLimit.truncated", False))
             terminated = bool(dones[i]) and not truncated
-            self._subgoal_reached_buffer.append(float(np.linalg.norm(next_goals[i]) <= tolerance))
+            self._subgoal_reached_buffer.append(float(distance_left[i] <= tolerance))
+            # health: the fraction of the asked-for change still missing when the segment ends (0 = reached,
+            # 1 = no progress, > 1 = moved away); goals of (almost) zero size say nothing and are skipped
+            asked = float(np.linalg.norm(self.manager_buffer.pending_goal(int(i))))
+            if asked > tolerance:
+                self._subgoal_remaining_buffer.append(float(distance_left[i]) / asked)
             self.manager_buffer.end_segment(int(i), next_obs[i], terminated=terminated, truncated=truncated)
             self._needs_goal[i] = True
             self._new_manager_transitions += 1
@@ -653,6 +701,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     def dump_logs(self) -> None:
         if self._subgoal_reached_buffer:
             self.logger.record("rollout/subgoal_reached", safe_mean(list(self._subgoal_reached_buffer)))
+        if self._subgoal_remaining_buffer:
+            self.logger.record("rollout/subgoal_remaining", safe_mean(list(self._subgoal_remaining_buffer)))
         if self._relabel_rate_buffer:
             self.logger.record("rollout/relabel_rate", safe_mean(list(self._relabel_rate_buffer)))
         super().dump_logs()
@@ -685,6 +735,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_needs_goal",
             "_goal_rng",
             "_subgoal_reached_buffer",
+            "_subgoal_remaining_buffer",
             "_relabel_rate_buffer",
             "_pending_training",
             "_fused_levels",

@@ -62,6 +62,10 @@ class HierarchicalPolicy(BasePolicy):
     :param worker_ent_coef: the worker's entropy coefficient (ignored by deterministic workers).
     :param manager_target_entropy: target entropy of a learned manager α (``"auto"`` = −goal_dim).
     :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
+    :param manager_ent_coef_learning_rate: learning rate of the manager's learned α (``None``: the manager's).
+    :param hide_goal_dims: zero the goal dims' absolute values in the worker's input (HIRO's ``ZERO_OBS``).
+    :param replan_tolerance: the manager also acts when the worker is within this distance of its sub-goal
+        (``None``: only every ``manager_period`` steps and at episode start).
     :param fused_optimizers: use torch's fused Adam kernel (same update rule as SB3's default Adam, one kernel for all
         parameters); ignored where ``optimizer_kwargs`` is given in ``manager_kwargs``/``worker_kwargs``.
     """
@@ -91,6 +95,9 @@ class HierarchicalPolicy(BasePolicy):
         worker_ent_coef: float | str = 0.2,
         manager_target_entropy: float | str = "auto",
         worker_target_entropy: float | str = "auto",
+        manager_ent_coef_learning_rate: float | None = None,
+        hide_goal_dims: bool = False,
+        replan_tolerance: float | None = None,
         fused_optimizers: bool = True,
     ) -> None:
         assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
@@ -107,6 +114,9 @@ class HierarchicalPolicy(BasePolicy):
         self.worker_ent_coef_init = worker_ent_coef
         self.manager_target_entropy = manager_target_entropy
         self.worker_target_entropy = worker_target_entropy
+        self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
+        self.hide_goal_dims = bool(hide_goal_dims)
+        self.replan_tolerance = None if replan_tolerance is None else float(replan_tolerance)
         self.fused_optimizers = fused_optimizers
         self._training_mode: bool | None = None
 
@@ -121,8 +131,9 @@ class HierarchicalPolicy(BasePolicy):
         self.worker = self.worker_policy_class(
             self.worker_observation_space, self.action_space, lr_schedule, **self._level_kwargs(common, self.worker_kwargs)
         )
+        alpha_lr = manager_lr_schedule(1) if manager_ent_coef_learning_rate is None else manager_ent_coef_learning_rate
         self.manager_ent_coef = EntropyCoefficient(
-            manager_ent_coef, self._target_entropy(manager_target_entropy, self.goal_dim), manager_lr_schedule(1)
+            manager_ent_coef, self._target_entropy(manager_target_entropy, self.goal_dim), alpha_lr
         )
         self.worker_ent_coef = self._make_worker_ent_coef(lr_schedule)
         # Torch copies of the goal configuration for the training path (moved with .to(device))
@@ -165,6 +176,9 @@ class HierarchicalPolicy(BasePolicy):
             worker_ent_coef=self.worker_ent_coef_init,
             manager_target_entropy=self.manager_target_entropy,
             worker_target_entropy=self.worker_target_entropy,
+            manager_ent_coef_learning_rate=self.manager_ent_coef_learning_rate,
+            hide_goal_dims=self.hide_goal_dims,
+            replan_tolerance=self.replan_tolerance,
             fused_optimizers=self.fused_optimizers,
         )
         return data
@@ -195,7 +209,29 @@ class HierarchicalPolicy(BasePolicy):
         :param goal: relative goals, ``(batch, goal_dim)``.
         :param deterministic: act deterministically.
         """
-        return self.worker._predict(th.cat([obs, goal], dim=-1), deterministic=deterministic)
+        return self.worker._predict(self.hide_goal_dims_t(th.cat([obs, goal], dim=-1)), deterministic=deterministic)
+
+    def hide_goal_dims_t(self, worker_obs: th.Tensor) -> th.Tensor:
+        """The worker's input with the goal dims' absolute values zeroed when ``hide_goal_dims`` (else unchanged).
+
+        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
+        """
+        if not self.hide_goal_dims:
+            return worker_obs
+        worker_obs = worker_obs.clone()
+        worker_obs[:, self.goal_dims_t] = 0.0
+        return worker_obs
+
+    def worker_input_np(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """What the worker sees, as stored in its replay buffer: ``obs ⊕ goal`` (goal dims zeroed if hidden).
+
+        :param obs: env observations, ``(n, obs_dim)``.
+        :param goal: relative goals, ``(n, goal_dim)``.
+        """
+        worker_obs = np.concatenate([obs, goal], axis=1)
+        if self.hide_goal_dims:
+            worker_obs[:, self.goal_dims] = 0.0
+        return worker_obs
 
     def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """log π_w(a | s ⊕ g) of scaled actions under the current worker (used by the off-policy correction).
@@ -257,6 +293,8 @@ class HierarchicalPolicy(BasePolicy):
         follow = ~new_goal
         if follow.any():
             goal[follow] = goal_transition(prev_goal_obs[follow], goal[follow], current[follow], np.arange(self.goal_dim))
+            if self.replan_tolerance is not None:  # the same early re-planning rule as in training
+                new_goal |= follow & (np.linalg.norm(goal, axis=1) <= self.replan_tolerance)
         with th.no_grad():
             if new_goal.any():
                 goal[new_goal] = self.manager_goal(obs_tensor[th.as_tensor(new_goal)], deterministic).cpu().numpy()

@@ -83,6 +83,7 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
     def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         if "worker" in self._fused_levels:
             poll = self._core_sharing.poll if self._core_sharing is not None else None
+            worker_obs = self.policy.hide_goal_dims_t(worker_obs)
             return fused_log_likelihood(self.policy.worker, worker_obs, actions, poll)  # type: ignore[arg-type]
         return super()._relabel_log_likelihood(worker_obs, actions)
 

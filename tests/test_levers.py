@@ -1,0 +1,143 @@
+"""The HIRO levers, each pinned so that the test fails on the behaviour before it: worker bootstrapping through env
+termination, early re-planning, hidden goal dims (ZERO_OBS), the manager's own α learning rate, the health signal."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.logger import configure
+
+from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+
+
+class LineEnv(gym.Env):
+    """obs = [x, t]; x moves by the action; the episode *terminates* after ``length`` steps (a real terminal)."""
+
+    def __init__(self, length: int = 7) -> None:
+        self.observation_space = spaces.Box(-100, 100, shape=(2,), dtype=np.float32)
+        self.action_space = spaces.Box(-1, 1, shape=(1,), dtype=np.float32)
+        self.length = length
+        self.goal_spec = {"dims": (0,), "ranges": (1.0,)}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._x, self._t = 0.0, 0
+        return np.array([self._x, self._t], dtype=np.float32), {}
+
+    def step(self, action):
+        self._x += float(action[0])
+        self._t += 1
+        obs = np.array([self._x, self._t], dtype=np.float32)
+        return obs, 0.0, self._t >= self.length, False, {}
+
+
+@pytest.mark.parametrize("bootstrap", [False, True])
+def test_worker_bootstraps_through_env_termination_only_when_asked(tiny_kwargs, bootstrap):
+    model = HierarchicalSAC(
+        "MlpPolicy", LineEnv(), worker_bootstraps_through_termination=bootstrap, **{**tiny_kwargs, "learning_starts": 100}
+    )
+    model.learn(35)  # 5 episodes of 7 steps, each ending in a real termination
+    worker_dones = model.replay_buffer.dones[:35, 0]
+    assert worker_dones.sum() == (0 if bootstrap else 5)
+    # the manager still sees the env's termination either way
+    manager = model.manager_buffer.get(np.arange(model.manager_buffer.size()))
+    assert float(manager.dones.sum()) == 5
+
+
+def test_replan_when_the_subgoal_is_reached_in_training_and_predict(tiny_kwargs):
+    model = HierarchicalSAC(
+        "MlpPolicy",
+        LineEnv(length=1000),
+        replan_on_subgoal_reached=True,
+        subgoal_tolerance=0.3,
+        **{**tiny_kwargs, "manager_period": 50, "learning_starts": 10_000},
+    )
+    model.learn(200)
+    lengths = model.manager_buffer.segment_lengths[: model.manager_buffer.size()]
+    rows = np.arange(model.manager_buffer.size())
+    data = model.manager_buffer.get(rows)
+    # every segment that ended before c steps ended because the worker had (nearly) reached its goal
+    left = (data.observations[:, 0] + data.goals[:, 0] - data.next_observations[:, 0]).abs().numpy()
+    short = lengths < 50
+    assert short.any()
+    assert np.all(left[short] <= 0.3 + 1e-5)
+
+    # predict: the same rule; a goal that is (almost) reached makes the manager act at the next step
+    policy = model.policy
+    obs = np.array([[0.0, 0.0]], dtype=np.float32)
+    _, state = model.predict(obs, episode_start=np.array([True]), deterministic=True)
+    goal = state[1][0, 0]
+    reached = np.array([[goal - 0.1, 1.0]], dtype=np.float32)  # moved to within 0.1 of the target
+    _, state2 = model.predict(reached, state=state, episode_start=np.array([False]), deterministic=True)
+    assert state2[2][0] == 1  # the manager acted: its clock restarted
+    far = np.array([[goal + 5.0, 1.0]], dtype=np.float32)
+    _, state3 = model.predict(far, state=state, episode_start=np.array([False]), deterministic=True)
+    assert state3[2][0] == 2
+    assert policy.replan_tolerance == pytest.approx(0.3)
+
+
+def test_without_replanning_segments_are_c_steps(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **{**tiny_kwargs, "manager_period": 5})
+    model.learn(100)
+    assert set(model.manager_buffer.segment_lengths[: model.manager_buffer.size()].tolist()) == {5}
+
+
+@pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
+def test_hidden_goal_dims_are_zero_in_the_worker_input_everywhere(algo, tiny_kwargs):
+    model = algo("MlpPolicy", LineEnv(length=1000), hide_goal_dims_from_worker=True, **tiny_kwargs)
+    model.learn(120)
+    stored = model.replay_buffer.observations[:120, 0]
+    assert np.all(stored[:, 0] == 0.0) and np.all(model.replay_buffer.next_observations[:120, 0, 0] == 0.0)
+    assert np.any(stored[:, 1] != 0.0)  # the other dims and the goal are still there
+    # acting: the absolute x no longer changes the worker's action
+    obs = th.tensor([[0.0, 3.0], [50.0, 3.0]])
+    goal = th.tensor([[0.5], [0.5]])
+    actions = model.policy.worker_action(obs, goal, deterministic=True)
+    th.testing.assert_close(actions[0], actions[1])
+    # relabeling scores candidates on the same hidden input
+    worker_obs = th.tensor([[7.0, 1.0, 0.5]])
+    hidden = th.tensor([[0.0, 1.0, 0.5]])
+    act = th.tensor([[0.1]])
+    th.testing.assert_close(model._relabel_log_likelihood(worker_obs, act), model._relabel_log_likelihood(hidden, act))
+
+
+def test_goal_dims_are_visible_by_default(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **tiny_kwargs)
+    model.learn(60)
+    assert np.any(model.replay_buffer.observations[:60, 0, 0] != 0.0)
+
+
+def test_manager_entropy_coefficient_has_its_own_learning_rate(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=3e-3, **tiny_kwargs)
+    assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
+    assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 1e-4
+    default = HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs)
+    assert default.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 1e-4
+    with pytest.raises(ValueError, match="manager_ent_coef_learning_rate"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=0.0)
+    with pytest.raises(TypeError, match="replan_on_subgoal_reached"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), replan_on_subgoal_reached="yes")
+
+
+def test_saved_levers_survive_load(tiny_kwargs, tmp_path):
+    model = HierarchicalSAC(
+        "MlpPolicy", LineEnv(), hide_goal_dims_from_worker=True, replan_on_subgoal_reached=True, **tiny_kwargs
+    )
+    model.learn(60)
+    model.save(tmp_path / "m")
+    loaded = HierarchicalSAC.load(tmp_path / "m", env=LineEnv())
+    assert loaded.policy.hide_goal_dims and loaded.policy.replan_tolerance == model.policy.replan_tolerance
+    assert loaded.hide_goal_dims_from_worker and loaded.replan_on_subgoal_reached
+
+
+def test_subgoal_remaining_is_the_missing_fraction_of_the_asked_change(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **{**tiny_kwargs, "learning_starts": 10_000})
+    model.set_logger(configure(None, ["csv"]))
+    model.learn(100)
+    data = model.manager_buffer.get(np.arange(model.manager_buffer.size()))
+    asked = data.goals[:, 0].abs().numpy()
+    left = (data.observations[:, 0] + data.goals[:, 0] - data.next_observations[:, 0]).abs().numpy()
+    keep = asked > model.subgoal_tolerance
+    expected = np.mean(left[keep] / asked[keep])
+    assert np.mean(list(model._subgoal_remaining_buffer)) == pytest.approx(expected, rel=1e-4)
