@@ -52,7 +52,8 @@ def make_model(algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common
 
     from sb3_hier import HierarchicalDDPG, HierarchicalSAC
 
-    kwargs = {**common, **kwargs, "seed": seed}
+    policy_kwargs = {**common.get("policy_kwargs", {}), **kwargs.get("policy_kwargs", {})}
+    kwargs = {**common, **kwargs, "policy_kwargs": policy_kwargs, "seed": seed}
     if algo == "hsac":
         return HierarchicalSAC("MlpPolicy", env_id, **kwargs)
     if algo == "hddpg":

@@ -141,3 +141,55 @@ def test_subgoal_remaining_is_the_missing_fraction_of_the_asked_change(tiny_kwar
     keep = asked > model.subgoal_tolerance
     expected = np.mean(left[keep] / asked[keep])
     assert np.mean(list(model._subgoal_remaining_buffer)) == pytest.approx(expected, rel=1e-4)
+
+
+class NoSpecLine(LineEnv):
+    """LineEnv without a goal_spec, moving 0.5 per unit action: goal_range='auto' must be inferred."""
+
+    def __init__(self, length: int = 1000) -> None:
+        super().__init__(length)
+        del self.goal_spec
+
+    def step(self, action):
+        return super().step(0.5 * np.asarray(action))
+
+
+def test_infer_goal_range_is_the_quantile_of_the_change_and_refuses_still_dims():
+    from sb3_hier.common.goals import infer_goal_range
+
+    changes = np.stack([np.linspace(-2, 2, 101), np.linspace(0, 0.5, 101)], axis=1)
+    np.testing.assert_allclose(infer_goal_range(changes, quantile=1.0), [2.0, 0.5], rtol=1e-6)
+    np.testing.assert_allclose(infer_goal_range(changes, quantile=0.5), [1.0, 0.25], rtol=1e-2)
+    with pytest.raises(ValueError, match="did not move"):
+        infer_goal_range(np.zeros((10, 2)))
+
+
+def test_goal_range_auto_without_spec_is_inferred_from_committed_warmup_actions(tiny_kwargs, tmp_path):
+    kwargs = {**tiny_kwargs, "learning_starts": 20}
+    model = HierarchicalSAC("MlpPolicy", NoSpecLine(), goal_dims=[0], **kwargs)  # goal_range defaults to "auto"
+    assert model.goal_range_pending
+    assert model.learning_starts == model.GOAL_RANGE_WARMUP_SEGMENTS * model.manager_period  # warm-up extended
+    model.learn(model.learning_starts + 10)
+    assert not model.goal_range_pending
+    buf = model.manager_buffer
+    warm = np.arange(model.GOAL_RANGE_WARMUP_SEGMENTS)
+    # each warm-up segment held one action for its c steps
+    acts = buf.segment_actions[warm]
+    np.testing.assert_allclose(acts, np.repeat(acts[:, :1], model.manager_period, axis=1))
+    changes = buf.next_observations[warm, :1] - buf.observations[warm, :1]
+    expected = np.quantile(np.abs(changes), 0.99, axis=0)
+    np.testing.assert_allclose(model.goal_range, expected, rtol=1e-5)
+    # a held action of at most 1 moves x by at most 0.5 per step: the range is what c steps can reach
+    assert 0.5 * model.manager_period * 0.8 < model.goal_range[0] <= 0.5 * model.manager_period + 1e-5
+    np.testing.assert_allclose(model.policy.goal_range_t.numpy(), expected, rtol=1e-5)
+    assert model.subgoal_tolerance == pytest.approx(0.1 * float(expected[0]), rel=1e-5)
+    model.save(tmp_path / "m")
+    loaded = HierarchicalSAC.load(tmp_path / "m", env=NoSpecLine())
+    assert not loaded.goal_range_pending
+    np.testing.assert_allclose(loaded.policy.goal_range_t.numpy(), expected, rtol=1e-5)
+
+
+def test_goal_range_from_the_spec_is_not_inferred(tiny_kwargs):
+    model = HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs)
+    assert not model.goal_range_pending and model.goal_range.tolist() == [1.0]
+    assert model.learning_starts == tiny_kwargs["learning_starts"]

@@ -81,7 +81,8 @@ def resolve_goal_config(
     goal_dims: str | Sequence[int] | np.ndarray,
     goal_range: str | float | Sequence[float] | np.ndarray,
     env: Any = None,
-) -> tuple[np.ndarray, np.ndarray]:
+    infer_missing_range: bool = False,
+) -> tuple[np.ndarray, np.ndarray | None]:
     """Validate the user's goal configuration (or read the env's :class:`GoalSpec`) and return it as arrays.
 
     Every error names the argument, the offending value and what is allowed, and is raised at construction time.
@@ -90,7 +91,9 @@ def resolve_goal_config(
     :param goal_dims: ``"auto"`` (read ``env.goal_spec``) or a non-empty sequence of distinct observation indices.
     :param goal_range: ``"auto"`` (from the spec), one positive float for every dim, or one positive float per dim.
     :param env: the environment, consulted only for ``"auto"``.
-    :return: ``(dims, ranges)`` as int64 and float32 arrays of equal length.
+    :param infer_missing_range: with ``goal_range="auto"`` and no spec for these dims, return ``None`` as the ranges
+        (the caller infers them from data, see :func:`infer_goal_range`) instead of raising.
+    :return: ``(dims, ranges)`` as int64 and float32 arrays of equal length (ranges ``None``: to be inferred).
     """
     if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
         raise TypeError(
@@ -129,6 +132,9 @@ def resolve_goal_config(
             raise ValueError(
                 f"goal_range={goal_range!r}: expected 'auto', a positive float or one positive float per goal dim"
             )
+        spec_fits = spec is not None and tuple(dims_arr.tolist()) == spec.dims
+        if not spec_fits and infer_missing_range:
+            return dims_arr.astype(np.int64), None
         if spec is None:
             raise ValueError("goal_range='auto' but the environment exposes no `goal_spec`; pass goal_range=... explicitly")
         if not isinstance(goal_dims, str) and tuple(dims_arr.tolist()) != spec.dims:
@@ -154,6 +160,30 @@ def resolve_goal_config(
     if np.any(range_arr <= 0):
         raise ValueError(f"goal_range={range_arr.tolist()}: every half-width must be > 0")
     return dims_arr.astype(np.int64), range_arr.astype(np.float32)
+
+
+def infer_goal_range(changes: np.ndarray, quantile: float = 0.99) -> np.ndarray:
+    """A goal box from how far the goal dims moved over whole manager periods: the ``quantile`` of ``|Δ|`` per dim.
+
+    Fed with segments of *committed* random actions (one action held for the whole period), this measures what a
+    worker can reach in c steps, which is what a sub-goal should ask for: a box much smaller caps the agent's speed,
+    one much larger asks for the unreachable.
+
+    :param changes: ``s_{t+c}[dims] − s_t[dims]`` of complete segments, ``(n_segments, goal_dim)``.
+    :param quantile: which quantile of ``|Δ|`` per dim is the half-width (0.99: nearly the largest, robust to outliers).
+    :return: half-widths, ``(goal_dim,)`` float32.
+    :raises ValueError: a goal dim that never moved (no range can be inferred for it).
+    """
+    if changes.ndim != 2 or len(changes) == 0:
+        raise ValueError(f"infer_goal_range needs a non-empty (n_segments, goal_dim) array, got shape {changes.shape}")
+    ranges = np.quantile(np.abs(changes), quantile, axis=0)
+    still = np.flatnonzero(~(ranges > 0))
+    if still.size:
+        raise ValueError(
+            f"goal_range='auto': goal dim(s) at position {still.tolist()} did not move over {len(changes)} warm-up "
+            "segments, so no range can be inferred; pass goal_range=... explicitly"
+        )
+    return ranges.astype(np.float32)
 
 
 def goal_transition(obs: np.ndarray, goal: np.ndarray, next_obs: np.ndarray, dims: np.ndarray) -> np.ndarray:

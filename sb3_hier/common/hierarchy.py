@@ -37,7 +37,13 @@ from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
 from sb3_hier.common.fused_sac import fused_sac_unsupported_reason, fused_sac_update
-from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition, intrinsic_reward, resolve_goal_config
+from sb3_hier.common.goals import (
+    default_subgoal_tolerance,
+    goal_transition,
+    infer_goal_range,
+    intrinsic_reward,
+    resolve_goal_config,
+)
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
@@ -113,7 +119,12 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param env: the environment (flat ``Box`` observations and actions) or its registered id.
     :param goal_dims: observation indices a sub-goal is a relative change of; ``"auto"`` reads the env's
         ``goal_spec`` (all sb3_hier envs have one).
-    :param goal_range: half-widths of the goal box (a float for all dims, or one per dim); ``"auto"`` reads the spec.
+    :param goal_range: half-widths of the goal box (a float for all dims, or one per dim). ``"auto"`` reads the env's
+        ``goal_spec`` when it covers ``goal_dims``; otherwise it is inferred from the warm-up: each warm-up segment
+        holds one random action for its c steps, and the range is the 99th percentile of how far each goal dim moved
+        over a segment (:func:`~sb3_hier.common.goals.infer_goal_range`). The warm-up then lasts at least
+        ``GOAL_RANGE_WARMUP_SEGMENTS`` × c steps; the inferred range is printed (``verbose >= 1``), logged as
+        ``train/goal_range_mean`` and saved with the model.
     :param manager_period: the paper's c: env steps between two manager decisions (it also acts at episode start).
     :param learning_rate: the worker's learning rate (Table 1: 3e-4).
     :param buffer_size: the worker's replay buffer size (1e6).
@@ -179,6 +190,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param device: torch device.
     :param _init_setup_model: build the networks now (``False`` only inside ``load``).
     """
+
+    #: complete warm-up segments a ``goal_range="auto"`` inference waits for (the warm-up is extended to cover them)
+    GOAL_RANGE_WARMUP_SEGMENTS: ClassVar[int] = 50
 
     policy: HierarchicalPolicy
     replay_buffer: ReplayBuffer
@@ -292,10 +306,19 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _validate_configuration(self) -> None:
         """Check every hierarchical argument once, at construction, with errors that name the argument."""
         check_spaces(self.observation_space, self.action_space, type(self).__name__)
-        self.goal_dims, self.goal_range = resolve_goal_config(
-            self.observation_space, self.goal_dims, self.goal_range, self.env
+        self.goal_dims, goal_range = resolve_goal_config(
+            self.observation_space, self.goal_dims, self.goal_range, self.env, infer_missing_range=True
         )
         self.manager_period = _check_positive_int("manager_period (the paper's c)", self.manager_period)
+        #: True until the warm-up has measured the goal range (goal_range="auto" without a spec for these dims)
+        self.goal_range_pending = goal_range is None
+        if goal_range is None:
+            goal_range = np.ones(len(self.goal_dims), dtype=np.float32)  # provisional: warm-up goals steer nothing
+            needed = self.GOAL_RANGE_WARMUP_SEGMENTS * self.manager_period
+            if self.learning_starts < needed and self.verbose >= 1:
+                print(f"goal_range='auto': warm-up extended from learning_starts={self.learning_starts} to {needed} steps")
+            self.learning_starts = max(self.learning_starts, needed)
+        self.goal_range = goal_range
         self.manager_buffer_size = _check_positive_int("manager_buffer_size", self.manager_buffer_size)
         self.manager_batch_size = _check_positive_int("manager_batch_size", self.manager_batch_size)
         self.batch_size = _check_positive_int("batch_size", self.batch_size)
@@ -350,9 +373,31 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         """The distance at which the manager re-plans early (``None``: only every ``manager_period`` steps)."""
         if not self.replan_on_subgoal_reached:
             return None
-        if self.subgoal_tolerance is not None:
+        if self.subgoal_tolerance is not None and not getattr(self, "_subgoal_tolerance_is_default", False):
             return float(self.subgoal_tolerance)
         return default_subgoal_tolerance(np.asarray(self.goal_range, dtype=np.float32))
+
+    def _set_inferred_goal_range(self) -> None:
+        """Measure the goal range from the warm-up segments (``goal_range="auto"`` without a spec) and apply it."""
+        n = self.manager_buffer.size()
+        if n == 0:
+            raise RuntimeError("goal_range='auto': no complete warm-up segment to infer the goal range from")
+        rows = np.arange(n)
+        full = rows[self.manager_buffer.segment_lengths[:n] == self.manager_period]
+        rows = full if len(full) > 0 else rows  # episodes shorter than c: use what there is
+        dims = self._goal_dims_np
+        changes = self.manager_buffer.next_observations[rows][:, dims] - self.manager_buffer.observations[rows][:, dims]
+        ranges = infer_goal_range(changes)
+        self.goal_range = ranges
+        self._goal_range_np = ranges.copy()
+        self.policy.set_goal_range(ranges)
+        if self._subgoal_tolerance_is_default:
+            self.subgoal_tolerance = default_subgoal_tolerance(ranges)
+        self.policy.replan_tolerance = self._replan_tolerance()
+        self.goal_range_pending = False
+        self.logger.record("train/goal_range_mean", float(np.mean(ranges)))
+        if self.verbose >= 1:
+            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(rows)} warm-up segments")
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -393,8 +438,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._convert_train_freq()
         self._goal_dims_np = np.asarray(self.goal_dims, dtype=np.int64)
         self._goal_range_np = np.asarray(self.goal_range, dtype=np.float32)
+        self._subgoal_tolerance_is_default = getattr(self, "_subgoal_tolerance_is_default", self.subgoal_tolerance is None)
         if self.subgoal_tolerance is None:
             self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
+        self._warmup_actions = np.zeros((self.n_envs, *self.action_space.shape), dtype=np.float32)
         self._fused_levels = self._resolve_fused_updates()
         self._core_sharing: _CoreSharing | None = None
         self._new_manager_transitions = 0
@@ -516,7 +563,13 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self._needs_goal[need] = False
             self.manager_buffer.start_segment(need, obs[need], self._goals[need])
 
-        if warmup:
+        if warmup and self.goal_range_pending:
+            # one random action held for a whole segment: the warm-up then shows how far the goal dims can move in c
+            # steps (what goal_range="auto" measures), not how far a random walk drifts
+            for i in need:
+                self._warmup_actions[i] = self.policy.scale_action(self.action_space.sample())
+            scaled_action = self._warmup_actions.copy()
+        elif warmup:
             scaled_action = self.policy.scale_action(np.array([self.action_space.sample() for _ in range(n_envs)]))
         else:
             with th.no_grad():
@@ -667,6 +720,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         return super().collect_rollouts(env, *args, **kwargs)
 
     def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        if self.goal_range_pending:
+            self._set_inferred_goal_range()
         self.policy.set_training_mode(True)
         self._update_learning_rate(self._worker_optimizers())
         worker_logs = []
@@ -740,6 +795,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_pending_training",
             "_fused_levels",
             "_core_sharing",
+            "_warmup_actions",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:

@@ -140,6 +140,20 @@ class HierarchicalPolicy(BasePolicy):
         self.register_buffer("goal_dims_t", th.as_tensor(self.goal_dims), persistent=False)
         self.register_buffer("goal_range_t", th.as_tensor(self.goal_range), persistent=False)
 
+    def set_goal_range(self, goal_range: np.ndarray) -> None:
+        """Change the goal box's half-widths in place (``goal_range="auto"`` sets them after the warm-up).
+
+        The manager acts in [-1, 1] and its goals are scaled by the range, so no network changes shape.
+
+        :param goal_range: new half-widths, ``(goal_dim,)``.
+        """
+        goal_range = np.asarray(goal_range, dtype=np.float32)
+        if goal_range.shape != (self.goal_dim,) or not np.all(goal_range > 0):
+            raise ValueError(f"goal_range={goal_range.tolist()}: need {self.goal_dim} positive half-widths")
+        self.goal_range = goal_range
+        self.goal_range_t.copy_(th.as_tensor(goal_range))
+        self.goal_space = spaces.Box(-goal_range, goal_range, dtype=np.float32)
+
     def _level_kwargs(self, common: dict[str, Any], level_kwargs: dict[str, Any]) -> dict[str, Any]:
         """One level's policy kwargs: the shared ones, the fused Adam kernel where it applies, then the level's own."""
         kwargs = {**common, **level_kwargs}
