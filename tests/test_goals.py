@@ -115,6 +115,7 @@ def test_resolve_goal_config_errors_name_the_argument(goal_dims, goal_range, err
 
 
 def test_dict_observation_space_is_refused_with_a_flatten_hint():
+    # resolve_goal_config works on the flat space; the algorithms pass FlatObservation(space).space for a Dict
     dict_space = spaces.Dict({"a": spaces.Box(-1, 1, shape=(2,))})
-    with pytest.raises(TypeError, match="FlattenObservation"):
+    with pytest.raises(TypeError, match="FlatObservation"):
         resolve_goal_config(dict_space, [0], 1.0)

@@ -324,8 +324,14 @@ def test_non_box_spaces_are_refused():
         observation_space = spaces.Box(-1, 1, shape=(2,))
         action_space = spaces.Discrete(3)
 
-    with pytest.raises(TypeError, match="FlattenObservation"):
+    class NestedDictObs(DictObs):
+        observation_space = spaces.Dict({"a": spaces.Dict({"b": spaces.Box(-1, 1, shape=(2,))})})
+
+    # a Dict of Boxes is fine with MultiInputPolicy (tests/test_dict_obs.py); MlpPolicy points there, as in SB3
+    with pytest.raises(ValueError, match="MultiInputPolicy"):
         HierarchicalSAC("MlpPolicy", DictObs(), goal_dims=[0], goal_range=1.0)
+    with pytest.raises(TypeError, match="nested Dict"):
+        HierarchicalSAC("MultiInputPolicy", NestedDictObs(), goal_dims=[0], goal_range=1.0)
     with pytest.raises((TypeError, AssertionError), match="Box"):
         HierarchicalSAC("MlpPolicy", DiscreteAct(), goal_dims=[0], goal_range=1.0)
 

@@ -58,6 +58,9 @@ def find_goal_spec(env: Any) -> GoalSpec | None:
         return None
     spec: Any = None
     if hasattr(env, "get_attr") and hasattr(env, "num_envs"):  # SB3 VecEnv
+        # Ask first: a SubprocVecEnv's worker process dies on get_attr of a missing attribute
+        if hasattr(env, "has_attr") and not env.has_attr("goal_spec"):
+            return None
         try:
             spec = env.get_attr("goal_spec", indices=[0])[0]
         except AttributeError:
@@ -86,7 +89,8 @@ def resolve_goal_config(
 
     Every error names the argument, the offending value and what is allowed, and is raised at construction time.
 
-    :param observation_space: the environment's observation space (must be a 1-D ``Box``).
+    :param observation_space: the (flat) observation space, a 1-D ``Box``: for a Dict env its
+        :class:`~sb3_hier.common.spaces.FlatObservation` view.
     :param goal_dims: ``"auto"`` (read ``env.goal_spec``) or a non-empty sequence of distinct observation indices.
     :param goal_range: ``"auto"`` (from the spec), one positive float for every dim, or one positive float per dim.
     :param env: the environment, consulted only for ``"auto"``.
@@ -94,9 +98,9 @@ def resolve_goal_config(
     """
     if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
         raise TypeError(
-            f"observation_space must be a 1-D gymnasium.spaces.Box for a hierarchical agent, got {observation_space}. "
-            "Flatten a Dict observation first, e.g. gymnasium.wrappers.FlattenObservation(env), and index goal_dims "
-            "into the flat vector (gymnasium.spaces.flatten_space shows the layout)."
+            f"observation_space must be a 1-D gymnasium.spaces.Box, got {observation_space}. For a Dict observation "
+            "space pass its flat view, sb3_hier.common.spaces.FlatObservation(space).space (translate Dict goal_dims "
+            "with FlatObservation.resolve_goal_dims first), as the algorithms do."
         )
     obs_dim = int(observation_space.shape[0])
     spec: GoalSpec | None = None

@@ -37,9 +37,16 @@ from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
 from sb3_hier.common.fused_sac import fused_sac_unsupported_reason, fused_sac_update
-from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition, intrinsic_reward, resolve_goal_config
+from sb3_hier.common.goals import (
+    default_subgoal_tolerance,
+    find_goal_spec,
+    goal_transition,
+    intrinsic_reward,
+    resolve_goal_config,
+)
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
+from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
@@ -66,22 +73,35 @@ def _check_finite(name: str, value: Any, minimum: float | None = None, strict: b
 
 
 def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, algo: str) -> None:
-    """A hierarchical agent needs flat Box observations (goal dims index into them) and Box actions.
+    """A hierarchical agent needs 1-D Box observations or a Dict of them (goal dims index the flat vector) and Box actions.
 
     :param observation_space: the env's observation space.
     :param action_space: the env's action space.
     :param algo: the algorithm's name, for the message.
     """
-    if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
-        raise TypeError(
-            f"{algo} needs a flat 1-D gymnasium.spaces.Box observation space, got {observation_space}. Flatten a Dict "
-            "observation first, e.g. gymnasium.wrappers.FlattenObservation(env), and index goal_dims into the flat "
-            "vector (gymnasium.spaces.flatten_space shows the layout)."
-        )
+    try:
+        FlatObservation(observation_space)
+    except TypeError as e:
+        raise TypeError(f"{algo}: {e}") from None
     if not isinstance(action_space, spaces.Box):
         raise TypeError(
             f"{algo} needs a continuous gymnasium.spaces.Box action space (the worker is a tanh-Gaussian or "
             f"deterministic actor), got {action_space}"
+        )
+
+
+def check_policy_alias(policy: Any, observation_space: spaces.Space, algo: str) -> None:
+    """Refuse ``"MlpPolicy"`` on a Dict observation space, as SB3 does, pointing to ``"MultiInputPolicy"``.
+
+    :param policy: the ``policy`` argument.
+    :param observation_space: the env's observation space.
+    :param algo: the algorithm's name, for the message.
+    """
+    if policy == "MlpPolicy" and isinstance(observation_space, spaces.Dict):
+        raise ValueError(
+            f"policy='MlpPolicy' with a Dict observation space ({list(observation_space.spaces)}): use "
+            f"{algo}('MultiInputPolicy', env, ...), as with SB3. It is the same policy; its networks see the Dict "
+            "entries concatenated in key order."
         )
 
 
@@ -109,10 +129,14 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     (``learning_rate``, ``buffer_size``, ``batch_size``, ``tau``, ``gamma``, ``train_freq``, ``gradient_steps``, …).
     Defaults are the seed paper's Table 1.
 
-    :param policy: ``"MlpPolicy"`` or a :class:`~sb3_hier.common.policies.HierarchicalPolicy` subclass.
-    :param env: the environment (flat ``Box`` observations and actions) or its registered id.
+    :param policy: ``"MlpPolicy"`` (Box observations), ``"MultiInputPolicy"`` (Dict observations; the same class)
+        or a :class:`~sb3_hier.common.policies.HierarchicalPolicy` subclass.
+    :param env: the environment or its registered id: ``Box`` actions, and observations that are a 1-D ``Box`` or a
+        ``Dict`` of 1-D ``Box`` entries (e.g. a gymnasium-robotics ``GoalEnv``; see :mod:`sb3_hier.common.spaces`).
     :param goal_dims: observation indices a sub-goal is a relative change of; ``"auto"`` reads the env's
-        ``goal_spec`` (all sb3_hier envs have one).
+        ``goal_spec`` (all sb3_hier envs have one), else, on a Dict space, takes its ``achieved_goal`` entry. On a Dict
+        space indices address the entries concatenated in the space's key order (``FlatObservation(space).describe()``
+        shows the layout), and a key name (e.g. ``"achieved_goal"``) stands for that entry's indices.
     :param goal_range: half-widths of the goal box (a float for all dims, or one per dim); ``"auto"`` reads the spec.
     :param manager_period: the paper's c: env steps between two manager decisions (it also acts at episode start).
     :param learning_rate: the worker's learning rate (Table 1: 3e-4).
@@ -223,6 +247,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             # Check the spaces before SB3 does: its messages (e.g. "use MultiInputPolicy") do not apply here
             env = maybe_make_env(env, verbose)
             check_spaces(env.observation_space, env.action_space, type(self).__name__)
+            check_policy_alias(policy, env.observation_space, type(self).__name__)
         super().__init__(
             policy,
             env,  # type: ignore[arg-type]
@@ -275,9 +300,13 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _validate_configuration(self) -> None:
         """Check every hierarchical argument once, at construction, with errors that name the argument."""
         check_spaces(self.observation_space, self.action_space, type(self).__name__)
-        self.goal_dims, self.goal_range = resolve_goal_config(
-            self.observation_space, self.goal_dims, self.goal_range, self.env
-        )
+        flat = FlatObservation(self.observation_space)
+        # Dict-only forms of goal_dims ("auto" -> achieved_goal, key names) become flat indices; the rest is checked
+        # on the flat space, the one the networks and buffers use
+        goal_dims = self.goal_dims
+        if flat.is_dict and isinstance(goal_dims, str):
+            goal_dims = flat.resolve_goal_dims(goal_dims, has_goal_spec=find_goal_spec(self.env) is not None)
+        self.goal_dims, self.goal_range = resolve_goal_config(flat.space, goal_dims, self.goal_range, self.env)
         self.manager_period = _check_positive_int("manager_period (the paper's c)", self.manager_period)
         self.manager_buffer_size = _check_positive_int("manager_buffer_size", self.manager_buffer_size)
         self.manager_batch_size = _check_positive_int("manager_batch_size", self.manager_batch_size)
@@ -323,7 +352,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._setup_lr_schedule()
         self.manager_lr_schedule = FloatSchedule(self.manager_learning_rate)
         self.set_random_seed(self.seed)
-        assert isinstance(self.observation_space, spaces.Box) and isinstance(self.action_space, spaces.Box)
+        assert isinstance(self.action_space, spaces.Box)
+        #: the flat view of the env's observations that the networks and both buffers use (identity for a Box)
+        self._flat_obs = FlatObservation(self.observation_space)
         goal_dim = len(self.goal_dims)
 
         if self.replay_buffer_class is None:
@@ -331,7 +362,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if self.replay_buffer is None:
             self.replay_buffer = self.replay_buffer_class(
                 self.buffer_size,
-                worker_observation_space(self.observation_space, goal_dim),
+                worker_observation_space(self._flat_obs.space, goal_dim),
                 self.action_space,
                 device=self.device,
                 n_envs=self.n_envs,
@@ -340,7 +371,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             )
         self.manager_buffer = ManagerSegmentBuffer(
             self.manager_buffer_size,
-            obs_dim=int(self.observation_space.shape[0]),
+            obs_dim=self._flat_obs.dim,
             goal_dim=goal_dim,
             action_dim=int(np.prod(self.action_space.shape)),
             segment_length=self.manager_period,
@@ -453,7 +484,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             ``(n_envs, goal_dim)``; rows of envs whose manager acts at the next step hold the last goal.
         """
         assert self._last_obs is not None, "call learn() first"
-        last_obs = np.asarray(self._last_obs)
+        last_obs = self._flat_obs.flatten(self._last_obs)
         return {"relative": self._goals.copy(), "target": last_obs[:, self._goal_dims_np] + self._goals}
 
     def _sample_action(
@@ -463,7 +494,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         n_envs: int = 1,
     ) -> tuple[np.ndarray, np.ndarray]:
         assert self._last_obs is not None, "self._last_obs was not set"
-        obs = np.asarray(self._last_obs, dtype=np.float32)
+        obs = self._flat_obs.flatten(self._last_obs)
         warmup = self.num_timesteps < learning_starts
         need = np.flatnonzero(self._needs_goal)
         if need.size > 0:
@@ -502,11 +533,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         infos: list[dict[str, Any]],
     ) -> None:
         assert self._last_obs is not None
-        obs = np.asarray(self._last_obs, dtype=np.float32)
-        next_obs = np.array(new_obs, dtype=np.float32)  # a copy: VecEnv auto-reset put the next episode's obs there
+        obs = self._flat_obs.flatten(self._last_obs)
+        next_obs = self._flat_obs.flatten(new_obs)  # a copy: VecEnv auto-reset put the next episode's obs there
         for i, done in enumerate(dones):
             if done and infos[i].get("terminal_observation") is not None:
-                next_obs[i] = infos[i]["terminal_observation"]
+                next_obs[i] = self._flat_obs.flatten(infos[i]["terminal_observation"])
         dims = self._goal_dims_np
         goals = self._goals
         next_goals = goal_transition(obs, goals, next_obs, dims)
@@ -689,6 +720,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_pending_training",
             "_fused_levels",
             "_core_sharing",
+            "_flat_obs",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
@@ -729,6 +761,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         worker, manager = data["worker"], data["manager"]
         if not isinstance(worker, ReplayBuffer) or not isinstance(manager, ManagerSegmentBuffer):
             raise TypeError(f"{path}: unexpected buffer types {type(worker).__name__}, {type(manager).__name__}")
+        if manager.obs_dim != self._flat_obs.dim or manager.goal_dim != len(self.goal_dims):
+            raise ValueError(
+                f"{path}: the buffers hold observations of size {manager.obs_dim} and goals of size {manager.goal_dim}; "
+                f"this model's are {self._flat_obs.dim} ({self._flat_obs.describe()}) and {len(self.goal_dims)}"
+            )
         if manager.segment_length != self.manager_period or manager.n_envs != self.n_envs:
             raise ValueError(
                 f"{path}: the manager buffer was written with manager_period={manager.segment_length}, n_envs="

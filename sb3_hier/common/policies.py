@@ -22,6 +22,7 @@ from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
 from sb3_hier.common.goals import goal_transition
+from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient
 
 #: what ``predict`` returns as ``state``: (previous goal-dim obs, current relative goal, steps since the manager acted)
@@ -45,12 +46,14 @@ class HierarchicalPolicy(BasePolicy):
     """Manager (SAC on the env observation, acting in the goal box) + worker (on observation ⊕ goal).
 
     Subclasses choose the worker: :class:`sb3_hier.hsac.policies.HierarchicalSACPolicy` (tanh-Gaussian SAC) or
-    :class:`sb3_hier.hddpg.policies.HierarchicalDDPGPolicy` (deterministic).
+    :class:`sb3_hier.hddpg.policies.HierarchicalDDPGPolicy` (deterministic). The same class serves as ``"MlpPolicy"``
+    (Box observations) and ``"MultiInputPolicy"`` (a Dict of Box entries): both levels see the flat vector of
+    :class:`~sb3_hier.common.spaces.FlatObservation`, and :meth:`predict` flattens dict observations itself.
 
-    :param observation_space: the env's flat Box observation space.
+    :param observation_space: the env's observation space: a 1-D Box, or a Dict of 1-D Box entries.
     :param action_space: the env's Box action space (the worker's).
     :param lr_schedule: the worker's learning-rate schedule.
-    :param goal_dims: observation indices the goals address.
+    :param goal_dims: indices into the (flat) observation that the goals address.
     :param goal_range: half-widths of the goal box.
     :param manager_period: steps between manager decisions (the paper's c).
     :param manager_lr_schedule: the manager's learning-rate schedule (default: the worker's).
@@ -93,8 +96,11 @@ class HierarchicalPolicy(BasePolicy):
         worker_target_entropy: float | str = "auto",
         fused_optimizers: bool = True,
     ) -> None:
-        assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
+        assert isinstance(action_space, spaces.Box)
+        flat_observation = FlatObservation(observation_space)  # TypeError for unsupported spaces
         super().__init__(observation_space, action_space, squash_output=True)
+        #: the flat view of ``observation_space`` that both levels act on (the identity for a Box)
+        self.flat_observation = flat_observation
         self.goal_dims = np.asarray(goal_dims, dtype=np.int64)
         self.goal_range = np.asarray(goal_range, dtype=np.float32)
         self.goal_dim = len(self.goal_dims)
@@ -112,11 +118,12 @@ class HierarchicalPolicy(BasePolicy):
 
         #: the manager's action space: a relative change of the goal dims, within ±goal_range
         self.goal_space = spaces.Box(-self.goal_range, self.goal_range, dtype=np.float32)
-        self.worker_observation_space = worker_observation_space(observation_space, self.goal_dim)
+        flat_space = self.flat_observation.space
+        self.worker_observation_space = worker_observation_space(flat_space, self.goal_dim)
         manager_lr_schedule = manager_lr_schedule or lr_schedule
         common = {"net_arch": self.net_arch, "activation_fn": activation_fn}
         self.manager = SACPolicy(
-            self.observation_space, self.goal_space, manager_lr_schedule, **self._level_kwargs(common, self.manager_kwargs)
+            flat_space, self.goal_space, manager_lr_schedule, **self._level_kwargs(common, self.manager_kwargs)
         )
         self.worker = self.worker_policy_class(
             self.worker_observation_space, self.action_space, lr_schedule, **self._level_kwargs(common, self.worker_kwargs)
@@ -217,6 +224,9 @@ class HierarchicalPolicy(BasePolicy):
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         # Without a state every call is an episode start: the manager picks a fresh goal for each observation.
+        if isinstance(observation, dict):  # a Dict space's tensors, as obs_to_tensor makes them: concatenate in key order
+            n = next(iter(observation.values())).shape[0]
+            observation = th.cat([observation[key].reshape(n, -1).float() for key in self.flat_observation.keys], dim=-1)
         assert isinstance(observation, th.Tensor)
         goal = self.manager_goal(observation, deterministic)
         return self.worker_action(observation, goal, deterministic)
@@ -233,7 +243,8 @@ class HierarchicalPolicy(BasePolicy):
         The manager acts where ``episode_start`` is true, where ``state`` is ``None``, or every ``manager_period``
         steps; in between the goal follows g' = s + g − s'.
 
-        :param observation: env observation(s), ``(obs_dim,)`` or ``(n_envs, obs_dim)``.
+        :param observation: env observation(s), ``(obs_dim,)`` or ``(n_envs, obs_dim)``; for a Dict space a dict of
+            such arrays (one observation, or a VecEnv's batch).
         :param state: the state returned by the previous call (``None`` at the start).
         :param episode_start: per env, whether a new episode starts with this observation.
         :param deterministic: act deterministically at both levels.
@@ -242,7 +253,12 @@ class HierarchicalPolicy(BasePolicy):
         self.set_training_mode(False)
         if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
             raise ValueError("predict() got an (obs, info) tuple: pass only the observation, e.g. `obs, info = env.reset()`")
-        obs_tensor, vectorized = self.obs_to_tensor(observation)
+        if self.flat_observation.is_dict:
+            flat = self.flat_observation.flatten(observation)
+            vectorized = flat.ndim == 2
+            obs_tensor = th.as_tensor(flat.reshape(-1, self.flat_observation.dim), device=self.device)
+        else:
+            obs_tensor, vectorized = self.obs_to_tensor(observation)  # type: ignore[assignment]
         assert isinstance(obs_tensor, th.Tensor)
         n_envs = obs_tensor.shape[0]
         obs_np = obs_tensor.cpu().numpy()

@@ -5,14 +5,18 @@
 * ``sb3_hier/PointUMaze-v0`` (dense, deceptive), ``sb3_hier/PointUMaze2x-v0`` (twice the size) and
   ``sb3_hier/PointUMazeSparse-v0`` … HIRO's U-maze with the same point mass (:mod:`sb3_hier.envs.maze`).
 * ``sb3_hier/Panda{Reach,Lift,PickPlace,Stack}-v0`` … robosuite Panda tasks (robosuite is imported lazily, on make).
+* ``sb3_hier/PointMaze_{UMaze,UMazeDense,Medium,MediumDense}-v3`` and ``sb3_hier/AntMaze_UMaze-v5`` …
+  gymnasium-robotics' mazes (Dict observations) with ``continuing_task=False`` and ``info["is_success"]``
+  (:mod:`sb3_hier.envs.robotics`; gymnasium-robotics is imported lazily, on make).
 """
 
 from gymnasium.envs.registration import register, registry
 
 from sb3_hier.envs.maze import PointMazeEnv
 from sb3_hier.envs.point import PointMassEnv
+from sb3_hier.envs.robotics import ROBOTICS_ENV_IDS, SuccessInfo
 
-__all__ = ["PointMassEnv", "PointMazeEnv", "register_envs"]
+__all__ = ["PointMassEnv", "PointMazeEnv", "SuccessInfo", "register_envs"]
 
 #: id -> (entry point, default kwargs)
 ENV_SPECS: dict[str, tuple[str, dict]] = {
@@ -25,6 +29,10 @@ ENV_SPECS: dict[str, tuple[str, dict]] = {
     "sb3_hier/PandaLift-v0": ("sb3_hier.envs.panda:PandaEnv", {"task": "Lift"}),
     "sb3_hier/PandaPickPlace-v0": ("sb3_hier.envs.panda:PandaEnv", {"task": "PickPlace"}),
     "sb3_hier/PandaStack-v0": ("sb3_hier.envs.panda:PandaEnv", {"task": "Stack"}),
+    **{
+        env_id: ("sb3_hier.envs.robotics:make_robotics_env", {"robotics_id": robotics_id})
+        for env_id, robotics_id in ROBOTICS_ENV_IDS.items()
+    },
 }
 
 

@@ -30,7 +30,10 @@ class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
         ``action_noise`` is not given, and as the σ of the relabeling surrogate).
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HierarchicalDDPGPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {  # one class: it flattens Dict observations itself
+        "MlpPolicy": HierarchicalDDPGPolicy,
+        "MultiInputPolicy": HierarchicalDDPGPolicy,
+    }
 
     def __init__(
         self,

@@ -47,3 +47,4 @@ class HierarchicalDDPGPolicy(HierarchicalPolicy):
 
 
 MlpPolicy = HierarchicalDDPGPolicy
+MultiInputPolicy = HierarchicalDDPGPolicy

@@ -38,9 +38,14 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
 
         from sb3_hier import HierarchicalSAC
         model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", verbose=1).learn(20_000)
+        # Dict (GoalEnv) observations: goal_dims="auto" takes the achieved_goal entry (needs the `mazes` extra)
+        model = HierarchicalSAC("MultiInputPolicy", "sb3_hier/PointMaze_UMaze-v3", goal_range=4.0).learn(20_000)
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HierarchicalSACPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {  # one class: it flattens Dict observations itself
+        "MlpPolicy": HierarchicalSACPolicy,
+        "MultiInputPolicy": HierarchicalSACPolicy,
+    }
 
     def __init__(
         self,

@@ -31,3 +31,4 @@ class HierarchicalSACPolicy(HierarchicalPolicy):
 
 
 MlpPolicy = HierarchicalSACPolicy
+MultiInputPolicy = HierarchicalSACPolicy
