@@ -233,7 +233,7 @@ class HierarchicalPolicy(BasePolicy):
 
     def predict(  # type: ignore[override]
         self,
-        observation: np.ndarray,
+        observation: np.ndarray | dict[str, np.ndarray],
         state: HierarchyState | None = None,
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
