@@ -2,8 +2,8 @@
 
 ``quickstart`` is the main job on a small embedded default: train HierarchicalSAC briefly on Panda Reach
 (or any registered env), evaluate it, save the zip, and print where everything went. The experiment verbs
-``train``, ``evaluate``, ``robustness``, ``plot``, ``sweep`` and ``package`` live in :mod:`sb3_hier.experiments`
-(see docs/experiments.md).
+``train``, ``evaluate``, ``robustness``, ``plot``, ``plot-subgoals``, ``sweep`` and ``package`` live in
+:mod:`sb3_hier.experiments` (see docs/experiments.md).
 """
 
 from __future__ import annotations

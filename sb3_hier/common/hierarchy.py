@@ -664,16 +664,19 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         state: HierarchyState | None = None,
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
+        manager_deterministic: bool | None = None,
     ) -> tuple[np.ndarray, HierarchyState]:
         """Act with goals carried in ``state`` (never the training goals), as ``evaluate_policy`` expects.
 
         :param observation: the observation(s).
         :param state: the state returned by the previous call, or ``None`` at the start.
         :param episode_start: per env, whether this observation starts an episode (the manager then acts).
-        :param deterministic: deterministic actions at both levels.
+        :param deterministic: deterministic actions (the worker, and the manager unless ``manager_deterministic``).
+        :param manager_deterministic: deterministic sub-goals (``None``: as ``deterministic``); ``False`` with
+            ``deterministic=True`` samples sub-goals for a deterministic worker.
         :return: actions and the next state; ``policy.subgoal_from_state(state)`` gives the current sub-goal.
         """
-        return self.policy.predict(observation, state, episode_start, deterministic)
+        return self.policy.predict(observation, state, episode_start, deterministic, manager_deterministic)
 
     # ------------------------------------------------------------------ save / load
     def _excluded_save_params(self) -> list[str]:

@@ -227,6 +227,7 @@ class HierarchicalPolicy(BasePolicy):
         state: HierarchyState | None = None,
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
+        manager_deterministic: bool | None = None,
     ) -> tuple[np.ndarray, HierarchyState]:
         """Actions for observations, carrying the current goals and manager clocks in ``state``.
 
@@ -236,7 +237,11 @@ class HierarchicalPolicy(BasePolicy):
         :param observation: env observation(s), ``(obs_dim,)`` or ``(n_envs, obs_dim)``.
         :param state: the state returned by the previous call (``None`` at the start).
         :param episode_start: per env, whether a new episode starts with this observation.
-        :param deterministic: act deterministically at both levels.
+        :param deterministic: act deterministically (the worker, and the manager unless ``manager_deterministic``
+            says otherwise).
+        :param manager_deterministic: whether the manager's sub-goals are deterministic; ``None``: as
+            ``deterministic``. ``deterministic=True, manager_deterministic=False`` samples sub-goals for a
+            deterministic worker.
         :return: the actions (in the env's action bounds) and the new state.
         """
         self.set_training_mode(False)
@@ -259,7 +264,8 @@ class HierarchicalPolicy(BasePolicy):
             goal[follow] = goal_transition(prev_goal_obs[follow], goal[follow], current[follow], np.arange(self.goal_dim))
         with th.no_grad():
             if new_goal.any():
-                goal[new_goal] = self.manager_goal(obs_tensor[th.as_tensor(new_goal)], deterministic).cpu().numpy()
+                manager_det = deterministic if manager_deterministic is None else manager_deterministic
+                goal[new_goal] = self.manager_goal(obs_tensor[th.as_tensor(new_goal)], manager_det).cpu().numpy()
                 steps[new_goal] = 0
             scaled = self.worker_action(obs_tensor, th.as_tensor(goal, device=self.device), deterministic)
         actions = self.unscale_action(scaled.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]

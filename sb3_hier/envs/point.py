@@ -79,6 +79,11 @@ class PointMassEnv(gym.Env):
         self._target = np.zeros(2)
         self._steps = 0
 
+    @property
+    def goal(self) -> np.ndarray:
+        """This episode's target ``(x, y)`` (also the observation's last two entries), e.g. for plots."""
+        return self._target.copy()
+
     def _obs(self) -> np.ndarray:
         return np.concatenate([self._pos, self._vel, self._target]).astype(np.float32)
 

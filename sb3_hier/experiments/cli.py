@@ -1,5 +1,6 @@
-"""Argument parsers of the experiment verbs (``train``, ``evaluate``, ``robustness``, ``plot``, ``sweep``,
-``package``), added to ``sb3-hier``'s parser by :func:`add_commands`. Each handler calls the module's Python function.
+"""Argument parsers of the experiment verbs (``train``, ``evaluate``, ``robustness``, ``plot``, ``plot-subgoals``,
+``sweep``, ``package``), added to ``sb3-hier``'s parser by :func:`add_commands`. Each handler calls the module's Python
+function.
 """
 
 from __future__ import annotations
@@ -116,6 +117,28 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plot_subgoals(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments.subgoals import plot_subgoals
+
+    _threads(args)
+    res = plot_subgoals(
+        args.path,
+        out=args.out,
+        env=args.env,
+        algo=args.algo,
+        episodes=args.episodes,
+        seed=args.seed,
+        mode=args.mode,
+        env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
+        drift=args.drift,
+        title=args.title,
+    )
+    for row in res["summary"]:
+        print(json.dumps(row))
+    print(f"written {res['png']}")
+    return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.sweep import sweep
 
@@ -187,6 +210,22 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--robustness", default=None, help="robustness.csv to chart")
     p.add_argument("--title", default=None)
     p.set_defaults(func=cmd_plot)
+
+    g = sub.add_parser("plot-subgoals", help="one seeded evaluation episode with the manager's sub-goals, PNG")
+    g.add_argument("path", help="run folder or model zip (hsac or hddpg)")
+    g.add_argument("--algo", default=None, choices=["hddpg", "hsac"], help="needed for a zip outside a run folder")
+    g.add_argument("--env", default=None, help="env id (default: the run's)")
+    g.add_argument("--episodes", type=int, default=1, help="episodes (seeds SEED, SEED+1, ...), one panel each")
+    g.add_argument("--seed", type=int, default=10_000, help="seed of the first episode (evaluate's default)")
+    g.add_argument("--mode", default="deterministic", choices=["deterministic", "stochastic-manager", "stochastic"],
+                   help="deterministic: both levels; stochastic-manager: sampled sub-goals, deterministic worker; "
+                   "stochastic: both sample")  # fmt: skip
+    g.add_argument("--drift", action="store_true", help="also draw the target held at every step")
+    g.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
+    g.add_argument("--title", default=None, help="first title line (default: env id, mode, c)")
+    g.add_argument("--out", default=None, help="PNG file (default: subgoals.png in the run folder / next to the zip)")
+    g.add_argument("--threads", type=int, default=1)
+    g.set_defaults(func=cmd_plot_subgoals)
 
     s = sub.add_parser("sweep", help="algorithms × seeds × envs, sequential or --jobs N, skips finished runs")
     s.add_argument("--algos", nargs="+", required=True, help=f"of {', '.join(algos)}")
