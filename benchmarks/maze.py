@@ -1,8 +1,9 @@
 """Learning curves on long-horizon mazes: HierarchicalSAC variants vs flat SAC, several seeds, mean ± 95% CI.
 
 Each run trains in chunks of ``--eval-freq`` env steps; after each chunk it evaluates on the same seeded episodes
-(seeds 10000+k) in two modes: ``det`` (both levels deterministic: what a user ships) and ``stoch`` (both levels
-sample; for flat SAC: the stochastic actor). A run appends one JSON line per evaluation to
+(seeds 10000+k) in up to three modes: ``det`` (both levels deterministic: what a user ships), ``stoch`` (both levels
+sample; for flat SAC: the stochastic actor) and, for hierarchical agents, ``smgr`` (sampled sub-goals, deterministic
+worker). A run appends one JSON line per evaluation to
 ``OUT/runs/<variant>_<seed>.jsonl`` and saves a checkpoint (model + replay buffers) next to it, so a killed run
 resumes where it stopped and a finished one is skipped. ``OUT/summary.json`` has the final figures and steps to
 90% deterministic success; ``OUT/curves.png`` the curves.
@@ -46,6 +47,7 @@ def parse_variant(text: str) -> tuple[str, str, dict[str, Any]]:
 
 
 def make_model(algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common: dict[str, Any]) -> Any:
+    import gymnasium as gym
     import numpy as np
     from stable_baselines3 import DDPG, SAC
     from stable_baselines3.common.noise import NormalActionNoise
@@ -54,14 +56,16 @@ def make_model(algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common
 
     policy_kwargs = {**common.get("policy_kwargs", {}), **kwargs.get("policy_kwargs", {})}
     kwargs = {**common, **kwargs, "policy_kwargs": policy_kwargs, "seed": seed}
+    env = gym.make(env_id)
+    policy = "MultiInputPolicy" if isinstance(env.observation_space, gym.spaces.Dict) else "MlpPolicy"
     if algo == "hsac":
-        return HierarchicalSAC("MlpPolicy", env_id, **kwargs)
+        return HierarchicalSAC(policy, env, **kwargs)
     if algo == "hddpg":
-        return HierarchicalDDPG("MlpPolicy", env_id, **kwargs)
+        return HierarchicalDDPG(policy, env, **kwargs)
     if algo == "sac":
-        return SAC("MlpPolicy", env_id, **kwargs)
+        return SAC(policy, env, **kwargs)
     if algo == "ddpg":
-        model = DDPG("MlpPolicy", env_id, **kwargs)
+        model = DDPG(policy, env, **kwargs)
         n = model.action_space.shape[0]
         model.action_noise = NormalActionNoise(np.zeros(n), 0.1 * np.ones(n))
         return model
@@ -104,8 +108,11 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
         wall += time.perf_counter() - start
         row: dict[str, Any] = {"variant": name, "algo": algo, "seed": seed, "timesteps": model.num_timesteps}
         row["wall_s"] = round(wall, 1)
-        for mode, deterministic in (("det", True), ("stoch", False)):
-            result = evaluate_success(model, args["env"], args["eval_episodes"], seed=10_000, deterministic=deterministic)
+        modes: list[tuple[str, bool, bool | None]] = [("det", True, None), ("stoch", False, None)]
+        if algo in ("hsac", "hddpg"):
+            modes.append(("smgr", True, False))  # sampled sub-goals, deterministic worker
+        for mode, deterministic, manager_deterministic in modes:
+            result = evaluate_success(model, args["env"], args["eval_episodes"], 10_000, deterministic, manager_deterministic)
             row[f"{mode}_success"] = result["success_rate"]
             row[f"{mode}_return"] = round(result["mean_return"], 2)
         row["train_success"] = round(sum(model.ep_success_buffer) / max(len(model.ep_success_buffer), 1), 3)

@@ -103,7 +103,7 @@ def test_config_errors_list_the_valid_choices(tmp_path):
 def test_cli_reports_config_errors(capsys, tmp_path):
     for argv, expected in [
         (["train", "--algo", "ppo", "--env", ENV, "--out", str(tmp_path)], "valid: ddpg, hddpg, hsac, sac"),
-        (["train", "--algo", "sac", "--env", "X-v9", "--out", str(tmp_path)], "sb3_hier's ids: sb3_hier/PandaLift-v0"),
+        (["train", "--algo", "sac", "--env", "X-v9", "--out", str(tmp_path)], "sb3_hier's ids: sb3_hier/AntMaze_UMaze-v5, sb3_hier/PandaLift-v0"),
         (["train", "--algo", "sac", "--env", ENV, "--hparam", "gama=0.9", "--out", str(tmp_path)], "'gama'"),
     ]:
         with pytest.raises(SystemExit) as e:

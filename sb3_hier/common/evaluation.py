@@ -14,6 +14,7 @@ def evaluate_success(
     n_episodes: int = 20,
     seed: int = 10_000,
     deterministic: bool = True,
+    manager_deterministic: bool | None = None,
 ) -> dict[str, float]:
     """Success rate and mean return of ``model`` over ``n_episodes`` seeded episodes.
 
@@ -26,8 +27,16 @@ def evaluate_success(
     :param n_episodes: episodes to run.
     :param seed: seed of the first episode; episode k uses ``seed + k`` (the same episodes for every model).
     :param deterministic: deterministic actions.
+    :param manager_deterministic: hierarchical models only: the manager's mode when it differs from
+        ``deterministic`` (``False`` with ``deterministic=True``: sampled sub-goals, deterministic worker); ``None``
+        follows ``deterministic``. Refused for flat models, which have no manager.
     :return: ``success_rate``, ``mean_return``, ``mean_length`` and ``episodes``.
     """
+    kwargs = {}
+    if manager_deterministic is not None:
+        if not hasattr(getattr(model, "policy", None), "manager"):
+            raise TypeError(f"manager_deterministic={manager_deterministic!r}: {type(model).__name__} has no manager")
+        kwargs["manager_deterministic"] = manager_deterministic
     own_env = isinstance(env, str)
     eval_env = gym.make(env) if isinstance(env, str) else env
     successes, returns, lengths = [], [], []
@@ -37,7 +46,7 @@ def evaluate_success(
             state, start = None, np.array([True])
             done, total, success, steps = False, 0.0, False, 0
             while not done:
-                action, state = model.predict(obs, state=state, episode_start=start, deterministic=deterministic)
+                action, state = model.predict(obs, state=state, episode_start=start, deterministic=deterministic, **kwargs)
                 obs, reward, terminated, truncated, info = eval_env.step(action)
                 start = np.array([False])
                 total += float(reward)

@@ -80,7 +80,11 @@ def read_evaluations(path: str | Path) -> list[dict[str, float]]:
 
 
 def _write_evaluations(path: Path, rows: list[dict[str, float]]) -> None:
-    text = ",".join(EVAL_COLUMNS) + "\n" + "".join(",".join(repr(float(r[c])) for c in EVAL_COLUMNS) + "\n" for r in rows)
+    # optional columns (e.g. success_rate_stochastic_manager of hierarchical models) follow the fixed ones
+    extra = sorted({k for r in rows for k in r} - set(EVAL_COLUMNS))
+    columns = [*EVAL_COLUMNS, *extra]
+    body = "".join(",".join(repr(float(r.get(c, float("nan")))) for c in columns) + "\n" for r in rows)
+    text = ",".join(columns) + "\n" + body
     tmp = path.with_suffix(".tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
@@ -161,12 +165,19 @@ class SuccessEvalCallback(BaseCallback):
             "episodes": float(self.n_episodes),
             "wall_seconds": round(time.perf_counter() - self._start, 2),
         }
+        if hasattr(getattr(self.model, "policy", None), "manager"):
+            # the manager's mode alone: sampled sub-goals, deterministic worker (training succeeding while the
+            # deterministic evaluation fails points at the manager's mean goal)
+            sampled = evaluate_success(self.model, self._env, self.n_episodes, seed=self.seed, manager_deterministic=False)
+            row["success_rate_stochastic_manager"] = sampled["success_rate"]
         self.rows = [r for r in self.rows if r["timesteps"] < row["timesteps"]] + [row]
         _write_evaluations(self.out / EVAL_FILE, self.rows)
         if getattr(self.model, "_logger", None) is not None:
             self.logger.record("eval/success_rate", row["success_rate"])
             self.logger.record("eval/mean_reward", row["mean_return"])
             self.logger.record("eval/mean_ep_length", row["mean_length"])
+            if "success_rate_stochastic_manager" in row:
+                self.logger.record("eval/success_rate_stochastic_manager", row["success_rate_stochastic_manager"])
             self.logger.dump(self.num_timesteps)
         if self.verbose:
             print(f"eval @ {self.num_timesteps}: success {row['success_rate']:.2f}, return {row['mean_return']:.2f}")
