@@ -7,9 +7,38 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import DDPG, SAC, TD3
+from stable_baselines3.common.buffers import NStepReplayBuffer
 from stable_baselines3.common.logger import configure
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
 
-from sb3_hier.common.updates import EntropyCoefficient, deterministic_update, polyak_update_, sac_update
+from sb3_hier.common.fused_sac import fused_sac_update
+from sb3_hier.common.updates import (
+    EntropyCoefficient,
+    TransitionBatch,
+    deterministic_update,
+    polyak_update_,
+    running_stats,
+    sac_update,
+)
+
+
+class BatchNormExtractor(BaseFeaturesExtractor):
+    """Linear → BatchNorm1d → ReLU: a features extractor with running statistics (SB3 issue #996)."""
+
+    def __init__(self, observation_space: gym.spaces.Box, features_dim: int = 8) -> None:
+        super().__init__(observation_space, features_dim)
+        self.net = nn.Sequential(nn.Linear(observation_space.shape[0], features_dim), nn.BatchNorm1d(features_dim), nn.ReLU())
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return self.net(observations)
+
+
+#: variants SB3's own steps handle and ours must match: n-step returns (per-row ``discounts``) and batch norm
+VARIANTS = {
+    "n-step": {"replay_buffer_class": NStepReplayBuffer, "replay_buffer_kwargs": {"n_steps": 3, "gamma": 0.99}},
+    "batch-norm": {"policy_kwargs": {"net_arch": [32, 32], "features_extractor_class": BatchNormExtractor}},
+}
 
 
 def _fill(model, n=200, seed=0):
@@ -31,6 +60,7 @@ def _fill(model, n=200, seed=0):
 
 
 def _assert_same_parameters(a: th.nn.Module, b: th.nn.Module):
+    assert a.state_dict().keys() == b.state_dict().keys()
     for (name, p), (_, q) in zip(a.state_dict().items(), b.state_dict().items()):
         th.testing.assert_close(p, q, rtol=1e-6, atol=1e-7, msg=name)
 
@@ -57,6 +87,127 @@ def test_sac_update_equals_sb3_sac_train(ent_coef):
     # the update really changed something (the comparison is not vacuous)
     fresh = SAC("MlpPolicy", gym.make("Pendulum-v1"), policy_kwargs={"net_arch": [32, 32]}, ent_coef=ent_coef, seed=0)
     assert not th.allclose(fresh.policy.actor.mu.weight, policy.actor.mu.weight)
+
+
+@pytest.mark.parametrize("variant", sorted(VARIANTS))
+def test_sac_update_equals_sb3_sac_train_with_n_step_buffers_and_batch_norm(variant):
+    kwargs = {"policy_kwargs": {"net_arch": [32, 32]}, **copy.deepcopy(VARIANTS[variant])}  # SB3 edits policy_kwargs
+    sac = SAC("MlpPolicy", gym.make("Pendulum-v1"), ent_coef="auto", seed=0, **kwargs)
+    _fill(sac)
+    policy = copy.deepcopy(sac.policy)
+    alpha = EntropyCoefficient("auto", target_entropy=sac.target_entropy, learning_rate=sac.lr_schedule(1))
+    if variant == "n-step":  # the batches really carry discounts other than gamma (k-step returns, k = 1..3)
+        np.random.seed(0)
+        discounts = sac.replay_buffer.sample(256).discounts.numpy().ravel()
+        assert np.isclose(discounts, 0.99**3).any() and np.isclose(discounts, 0.99).any()
+
+    np.random.seed(1)
+    th.manual_seed(2)
+    sac.train(gradient_steps=4, batch_size=32)
+
+    np.random.seed(1)
+    th.manual_seed(2)
+    policy.set_training_mode(True)  # as SAC.train does: batch norm updates its running statistics
+    for _ in range(4):
+        sac_update(policy, alpha, sac.replay_buffer.sample(32), sac.gamma, sac.tau)
+
+    _assert_same_parameters(sac.policy, policy)  # state_dicts: the target critic's running statistics included
+    if variant == "batch-norm":
+        stats, target_stats = running_stats(policy.critic), running_stats(policy.critic_target)
+        assert stats and not th.allclose(stats[0], th.zeros_like(stats[0]))  # they moved, and were copied
+        for a, b in zip(stats, target_stats):
+            th.testing.assert_close(a, b)
+
+
+def _raise_target_values(policy):
+    """Add 10 to every target Q-value, so that the discount of the bootstrapped value weighs in the critic loss."""
+    with th.no_grad():
+        for q in policy.critic_target.q_networks:
+            q[-1].bias += 10.0
+
+
+def _explicit_critic_loss(policy, batch, discounts, alpha, seed):
+    """½ Σ_j mean((Q_j(s, a) − y)²) with y = r + (1 − d) · discounts · (min_j Q'_j(s', a') − α log π(a'|s')), where
+    a' is the second draw after ``th.manual_seed(seed)`` (the first is the actor loss's), as in SB3's step."""
+    with th.no_grad():
+        th.manual_seed(seed)
+        policy.actor.action_log_prob(batch.observations)
+        next_actions, next_log_prob = policy.actor.action_log_prob(batch.next_observations)
+        next_q = th.cat(policy.critic_target(batch.next_observations, next_actions), dim=1).min(dim=1, keepdim=True)[0]
+        target = batch.rewards + (1 - batch.dones) * discounts * (next_q - alpha * next_log_prob.reshape(-1, 1))
+        return 0.5 * sum(th.nn.functional.mse_loss(q, target) for q in policy.critic(batch.observations, batch.actions))
+
+
+@pytest.mark.parametrize("update", [sac_update, fused_sac_update], ids=["autograd", "fused"])
+def test_sac_critic_target_uses_the_batch_discounts(update):
+    sac = SAC("MlpPolicy", gym.make("Pendulum-v1"), policy_kwargs={"net_arch": [16]}, seed=0)
+    policy = sac.policy
+    _raise_target_values(policy)
+    g = th.Generator().manual_seed(0)
+    n = 64
+    batch = TransitionBatch(
+        th.randn(n, 3, generator=g),
+        th.rand(n, 1, generator=g) * 2 - 1,
+        th.randn(n, 3, generator=g),
+        (th.rand(n, 1, generator=g) < 0.2).float(),
+        th.randn(n, 1, generator=g),
+        discounts=th.rand(n, 1, generator=g),  # any per-row discounts, e.g. gamma**k of a k-step return
+    )
+    alpha = EntropyCoefficient(0.2, target_entropy=-1.0, learning_rate=3e-4)
+    expected = _explicit_critic_loss(policy, batch, batch.discounts, 0.2, seed=5)
+    with_gamma = _explicit_critic_loss(policy, batch, 0.99, 0.2, seed=5)
+    assert not th.allclose(expected, with_gamma, rtol=0.1)  # ignoring the discounts would be seen
+
+    th.manual_seed(5)
+    logs = update(policy, alpha, batch, 0.99, 0.005)
+    th.testing.assert_close(logs["critic_loss"], expected, rtol=1e-5, atol=1e-6)
+
+
+def test_deterministic_critic_target_uses_the_batch_discounts():
+    ddpg = DDPG("MlpPolicy", gym.make("Pendulum-v1"), policy_kwargs={"net_arch": [16]}, seed=0)
+    policy = ddpg.policy
+    _raise_target_values(policy)
+    g = th.Generator().manual_seed(0)
+    n = 64
+    obs, actions, next_obs = th.randn(n, 3, generator=g), th.rand(n, 1, generator=g) * 2 - 1, th.randn(n, 3, generator=g)
+    dones, rewards = (th.rand(n, 1, generator=g) < 0.2).float(), th.randn(n, 1, generator=g)
+    discounts = th.rand(n, 1, generator=g)
+    with th.no_grad():
+        next_q = th.cat(policy.critic_target(next_obs, policy.actor_target(next_obs)), dim=1).min(dim=1, keepdim=True)[0]
+        expected, with_gamma = (
+            sum(th.nn.functional.mse_loss(q, rewards + (1 - dones) * d * next_q) for q in policy.critic(obs, actions))
+            for d in (discounts, 0.99)
+        )
+    assert not th.allclose(expected, with_gamma, rtol=0.1)  # ignoring the discounts would be seen
+    logs = deterministic_update(policy, TransitionBatch(obs, actions, next_obs, dones, rewards, discounts), 0.99, 0.005)
+    th.testing.assert_close(logs["critic_loss"], expected, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("variant", sorted(VARIANTS))
+def test_deterministic_update_equals_sb3_td3_train_with_n_step_buffers_and_batch_norm(variant):
+    kwargs = {"policy_kwargs": {"net_arch": [32, 32]}, **copy.deepcopy(VARIANTS[variant])}  # SB3 edits policy_kwargs
+    td3 = TD3("MlpPolicy", gym.make("Pendulum-v1"), seed=0, **kwargs)
+    _fill(td3)
+    policy = copy.deepcopy(td3.policy)
+
+    np.random.seed(1)
+    th.manual_seed(2)
+    td3.train(gradient_steps=4, batch_size=32)
+
+    np.random.seed(1)
+    th.manual_seed(2)
+    policy.set_training_mode(True)
+    for step in range(1, 5):
+        deterministic_update(
+            policy,
+            td3.replay_buffer.sample(32),
+            td3.gamma,
+            td3.tau,
+            update_actor=step % td3.policy_delay == 0,
+            target_policy_noise=td3.target_policy_noise,
+            target_noise_clip=td3.target_noise_clip,
+        )
+    _assert_same_parameters(td3.policy, policy)
 
 
 @pytest.mark.parametrize("algo", ["ddpg", "td3"])
@@ -169,3 +320,28 @@ def test_user_optimizer_kwargs_win_over_the_fused_default():
     assert model.policy.worker.critic.optimizer.defaults["eps"] == 1e-5
     assert not model.policy.worker.critic.optimizer.defaults["fused"]
     assert model.policy.manager.critic.optimizer.defaults["fused"] is True
+
+
+def test_hsac_with_batch_norm_and_n_step_buffer(tiny_kwargs):
+    """A batch-norm worker takes the autograd step (the closed form refuses it) and its target critic gets the running
+    statistics; an n-step worker buffer hands its discounts to the update."""
+    from sb3_hier import HierarchicalSAC
+    from sb3_hier.common.fused_sac import fused_sac_unsupported_reason
+
+    kwargs = {
+        **tiny_kwargs,
+        "policy_kwargs": {**tiny_kwargs["policy_kwargs"], "worker_kwargs": {"features_extractor_class": BatchNormExtractor}},
+    }
+    kwargs.update(replay_buffer_class=NStepReplayBuffer, replay_buffer_kwargs={"n_steps": 3, "gamma": 0.99})
+    with pytest.raises(ValueError, match=r"fused_updates=True.*worker.*batch normalization"):
+        HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates=True, **kwargs)
+    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **kwargs)
+    assert "batch normalization" in fused_sac_unsupported_reason(model.policy.worker)
+    assert model._fused_levels == {"manager"}
+    model.learn(150)
+    assert model._n_updates > 50
+    stats, target_stats = running_stats(model.policy.worker.critic), running_stats(model.policy.worker.critic_target)
+    assert stats and not th.allclose(stats[0], th.zeros_like(stats[0]))
+    for a, b in zip(stats, target_stats):
+        th.testing.assert_close(a, b)
+    assert model.replay_buffer.sample(8).discounts is not None

@@ -21,7 +21,7 @@ zero rows through the others); outer products by broadcasting; no ``zero_grad`` 
 Adam's fused kernel without ``Optimizer.step``'s per-call regrouping. Figures: ``benchmarks/sac_step.py`` and
 docs/benchmarks.md §1c.
 
-Policies that are not of that shape (other activations, gSDE, layer norm, a custom features extractor) are named by
+Policies that are not of that shape (other activations, gSDE, layer or batch norm, a custom features extractor) are named by
 :func:`fused_sac_unsupported_reason` and keep the autograd path.
 """
 
@@ -37,7 +37,7 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, SACPolicy
 from torch import nn
 
-from sb3_hier.common.updates import EntropyCoefficient, _params, polyak_update_
+from sb3_hier.common.updates import EntropyCoefficient, _params, polyak_update_, running_stats, td_discount
 
 #: SB3's squash-correction epsilon (``SquashedDiagGaussianDistribution.epsilon``)
 _SQUASH_EPS = 1e-6
@@ -84,6 +84,8 @@ def fused_sac_unsupported_reason(policy: nn.Module) -> str | None:
     """
     if type(policy) is not SACPolicy:
         return f"it is a {type(policy).__name__}, not stable_baselines3's SACPolicy"
+    if running_stats(policy):
+        return "it has batch normalization (running statistics); the closed form covers plain Linear/ReLU networks"
     actor, critic = policy.actor, policy.critic
     if actor.use_sde:
         return "it uses gSDE (use_sde=True)"
@@ -340,7 +342,8 @@ def fused_sac_update(
 
     :param policy: an SB3 ``SACPolicy`` accepted by :func:`fused_sac_supported`.
     :param ent_coef: its entropy coefficient.
-    :param batch: a ``TransitionBatch`` or SB3 ``ReplayBufferSamples`` (actions scaled to [-1, 1]).
+    :param batch: a ``TransitionBatch`` or SB3 ``ReplayBufferSamples`` (actions scaled to [-1, 1]); its
+        ``discounts``, when set (n-step buffers), replace ``gamma``, as in ``sac_update``.
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step.
@@ -367,7 +370,7 @@ def fused_sac_update(
         next_input = th.cat([batch.next_observations, next_actions], dim=1)
         target_qs = [acts[-1] for acts in _QEnsemble(policy.critic_target).forward(next_input, poll)]
         next_q = th.min(th.cat(target_qs, dim=1), dim=1, keepdim=True)[0] - alpha * next_log_prob
-        target_q = batch.rewards + (1 - batch.dones) * gamma * next_q
+        target_q = batch.rewards + (1 - batch.dones) * td_discount(batch, gamma) * next_q
 
         # Critic: ∂/∂Q_j of ½ Σ_j mean((Q_j − y)²) is (Q_j − y)/B
         q_input = th.cat([obs, batch.actions], dim=1)

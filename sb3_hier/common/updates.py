@@ -4,7 +4,9 @@
 ``stable_baselines3.SAC.train`` for one gradient step (tests/test_updates.py pins this parameter for parameter), so
 manager and worker are "SAC" in exactly SB3's sense. It serves the worker on its replay batch and the manager on a
 relabeled batch. :func:`deterministic_update` is ``stable_baselines3.TD3.train``'s step; with ``n_critics=1``, no
-target smoothing and ``policy_delay=1`` it is DDPG (the seed's Hierarchical-DDPG worker).
+target smoothing and ``policy_delay=1`` it is DDPG (the seed's Hierarchical-DDPG worker). Both honour what SB3's
+steps honour: the per-row ``discounts`` of n-step buffers (:func:`td_discount`) and batch-norm running statistics,
+copied into the target networks at each target update (:func:`copy_running_stats_`).
 
 Two changes from SB3 that leave every number unchanged but save time:
 
@@ -28,13 +30,56 @@ from torch import nn
 
 
 class TransitionBatch(NamedTuple):
-    """What one actor-critic update consumes (a subset of SB3's ``ReplayBufferSamples``, so those fit as they are)."""
+    """What one actor-critic update consumes: the fields of SB3's ``ReplayBufferSamples``, so those fit as they are."""
 
     observations: th.Tensor
     actions: th.Tensor
     next_observations: th.Tensor
     dones: th.Tensor
     rewards: th.Tensor
+    #: per-row discount of the bootstrapped value, ``(batch, 1)``, or ``None`` for the update's ``gamma``
+    discounts: th.Tensor | None = None
+
+
+def td_discount(batch: Any, gamma: float | th.Tensor) -> float | th.Tensor:
+    """The discount of the bootstrapped value in the TD target, as SB3's ``SAC.train``/``TD3.train`` choose it.
+
+    SB3's n-step buffers (``NStepReplayBuffer``) store a k-step return in ``rewards`` and γ^k in ``discounts``
+    (k < n where the episode ended early); other buffers leave ``discounts`` at ``None``.
+
+    :param batch: a :class:`TransitionBatch` or SB3 ``ReplayBufferSamples``.
+    :param gamma: the algorithm's one-step discount.
+    :return: ``batch.discounts`` when set, else ``gamma``.
+    """
+    discounts = getattr(batch, "discounts", None)
+    return gamma if discounts is None else discounts
+
+
+def running_stats(module: nn.Module) -> list[th.Tensor]:
+    """The batch-norm running statistics of ``module`` (``running_mean``/``running_var`` buffers, in module order),
+    the tensors SB3 collects with ``get_parameters_by_name(module, ["running_"])``.
+
+    :param module: any module.
+    """
+    return [buffer for name, buffer in module.named_buffers() if "running_" in name]
+
+
+def copy_running_stats_(source: nn.Module, target: nn.Module) -> None:
+    """Copy the batch-norm running statistics of ``source`` into ``target`` (its target network), as SB3 does at
+    every target update (``polyak_update(batch_norm_stats, batch_norm_stats_target, 1.0)``, SB3 issue #996).
+
+    :param source: the online network.
+    :param target: its target copy (same architecture).
+    """
+    stats = running_stats(source)
+    if not stats:
+        return
+    targets = running_stats(target)
+    if len(targets) != len(stats):
+        raise ValueError(f"{type(target).__name__} has {len(targets)} running statistics, its source {len(stats)}")
+    with th.no_grad():
+        for t, s in zip(targets, stats):
+            t.copy_(s)
 
 
 def parse_auto_ent_coef(ent_coef: str) -> float:
@@ -148,10 +193,12 @@ def sac_update(
 
     :param policy: an SB3 ``SACPolicy`` (actor, critic, critic_target with their optimizers).
     :param ent_coef: its entropy coefficient.
-    :param batch: a :class:`TransitionBatch` or SB3 ``ReplayBufferSamples`` (actions scaled to [-1, 1]).
+    :param batch: a :class:`TransitionBatch` or SB3 ``ReplayBufferSamples`` (actions scaled to [-1, 1]); its
+        ``discounts``, when set (n-step buffers), replace ``gamma`` (:func:`td_discount`).
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
-    :param update_target: whether to soft-update the target critic after this step (``target_update_interval``).
+    :param update_target: whether to soft-update the target critic after this step (``target_update_interval``);
+        batch-norm running statistics are copied into it then, as SB3 does.
     :param between_phases: called after the TD target and after the critic step (``overlap_updates_with_env`` uses
         it to hand the update both cores as soon as the env process has answered); it must not touch the networks.
     :return: detached losses and α of this step (``critic_loss``, ``actor_loss``, ``ent_coef``, ``ent_coef_loss``).
@@ -170,7 +217,7 @@ def sac_update(
         next_q, _ = th.min(next_q, dim=1, keepdim=True)
         # soft state value V(s') = min_j Q_j(s', a') − α log π(a'|s')
         next_q = next_q - alpha * next_log_prob.reshape(-1, 1)
-        target_q = batch.rewards + (1 - batch.dones) * gamma * next_q
+        target_q = batch.rewards + (1 - batch.dones) * td_discount(batch, gamma) * next_q
     if between_phases is not None:
         between_phases()
 
@@ -194,6 +241,7 @@ def sac_update(
 
     if update_target:
         polyak_update_(_params([critic]), _params([critic_target]), tau)
+        copy_running_stats_(critic, critic_target)
     logs = {"critic_loss": critic_loss.detach(), "actor_loss": actor_loss.detach(), "ent_coef": alpha}
     if ent_coef_loss is not None:
         logs["ent_coef_loss"] = ent_coef_loss
@@ -212,10 +260,12 @@ def deterministic_update(
     """One TD3/DDPG gradient step — SB3's ``TD3.train`` loop body (DDPG when n_critics=1, noise 0, delay 1).
 
     :param policy: an SB3 ``TD3Policy``.
-    :param batch: a :class:`TransitionBatch` or SB3 ``ReplayBufferSamples``.
+    :param batch: a :class:`TransitionBatch` or SB3 ``ReplayBufferSamples``; its ``discounts``, when set (n-step
+        buffers), replace ``gamma`` (:func:`td_discount`).
     :param gamma: discount.
     :param tau: Polyak coefficient of both targets.
-    :param update_actor: whether this step also updates the actor and the targets (TD3's delayed policy update).
+    :param update_actor: whether this step also updates the actor and the targets (TD3's delayed policy update);
+        batch-norm running statistics are copied into the targets then, as SB3 does.
     :param target_policy_noise: std of TD3's target policy smoothing (0 = DDPG).
     :param target_noise_clip: clip of that noise.
     :return: detached ``critic_loss`` (and ``actor_loss`` when the actor was updated).
@@ -229,7 +279,7 @@ def deterministic_update(
             next_actions = (next_actions + noise).clamp(-1, 1)
         next_q = th.cat(critic_target(batch.next_observations, next_actions), dim=1)
         next_q, _ = th.min(next_q, dim=1, keepdim=True)
-        target_q = batch.rewards + (1 - batch.dones) * gamma * next_q
+        target_q = batch.rewards + (1 - batch.dones) * td_discount(batch, gamma) * next_q
 
     current_q = critic(batch.observations, batch.actions)
     critic_loss = sum(F.mse_loss(q, target_q) for q in current_q)
@@ -248,6 +298,8 @@ def deterministic_update(
         actor.optimizer.step()
         polyak_update_(_params([critic]), _params([critic_target]), tau)
         polyak_update_(_params([actor]), _params([actor_target]), tau)
+        copy_running_stats_(critic, critic_target)
+        copy_running_stats_(actor, actor_target)
         logs["actor_loss"] = actor_loss.detach()
     return logs
 
