@@ -75,13 +75,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
-    if args.command == "quickstart":
-        return int(args.func(args))
+    from sb3_hier.common.extras import MissingExtraError
     from sb3_hier.experiments.cli import USER_ERRORS
 
+    # a missing extra is a one-line message for every command; other user errors only for the experiment verbs
+    errors = (MissingExtraError,) if args.command == "quickstart" else USER_ERRORS
     try:
         return int(args.func(args))
-    except USER_ERRORS as e:
+    except errors as e:
         parser.exit(2, f"sb3-hier {args.command}: error: {e}\n")
 
 

@@ -14,6 +14,7 @@ module provides them (``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``).
 
 from __future__ import annotations
 
+import importlib
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -28,11 +29,13 @@ def register(samplers: dict[str, Callable[..., dict[str, Any]]] | None = None) -
 
     :param samplers: optional extra Optuna samplers per algorithm name, put into rl-zoo3's ``HYPERPARAMS_SAMPLER``.
     """
-    import rl_zoo3
-    import rl_zoo3.utils
-
     import sb3_hier  # noqa: F401  (registers the env ids)
+    from sb3_hier.common.extras import require
     from sb3_hier.experiments.config import ALGOS
+
+    with require("zoo", feature="python -m sb3_hier.zoo"):
+        import rl_zoo3
+        import rl_zoo3.utils
 
     for name in ZOO_ALGOS:
         rl_zoo3.utils.ALGOS[name] = ALGOS[name]
@@ -41,44 +44,33 @@ def register(samplers: dict[str, Callable[..., dict[str, Any]]] | None = None) -
 
     register_with_rl_zoo3()
     if samplers:
-        import rl_zoo3.hyperparams_opt
+        with require("zoo", feature="python -m sb3_hier.zoo"):
+            import rl_zoo3.hyperparams_opt
 
         rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER.update(samplers)
 
 
-def _commands() -> dict[str, Callable[[], Any]]:
-    def train() -> Any:
-        from rl_zoo3.train import train as f
+#: rl-zoo3 command -> (module, function, the extras it needs); each function reads ``sys.argv``
+COMMANDS: dict[str, tuple[str, str, tuple[str, ...]]] = {
+    "train": ("rl_zoo3.train", "train", ("zoo",)),
+    "enjoy": ("rl_zoo3.enjoy", "enjoy", ("zoo",)),
+    "plot_train": ("rl_zoo3.plots.plot_train", "plot_train", ("zoo", "plots")),
+    "all_plots": ("rl_zoo3.plots.all_plots", "all_plots", ("zoo", "plots")),
+    "plot_from_file": ("rl_zoo3.plots.plot_from_file", "plot_from_file", ("zoo", "plots")),
+}
 
-        return f()
 
-    def enjoy() -> Any:
-        from rl_zoo3.enjoy import enjoy as f
+def _command(name: str) -> Callable[[], Any]:
+    """The rl-zoo3 function of command ``name``, imported.
 
-        return f()
+    :param name: a key of :data:`COMMANDS`.
+    :raises MissingExtraError: when rl-zoo3 (or, for the plots, seaborn/pandas) is not installed.
+    """
+    from sb3_hier.common.extras import require
 
-    def plot_train() -> Any:
-        from rl_zoo3.plots.plot_train import plot_train as f
-
-        return f()
-
-    def all_plots() -> Any:
-        from rl_zoo3.plots.all_plots import all_plots as f
-
-        return f()
-
-    def plot_from_file() -> Any:
-        from rl_zoo3.plots.plot_from_file import plot_from_file as f
-
-        return f()
-
-    return {
-        "train": train,
-        "enjoy": enjoy,
-        "plot_train": plot_train,
-        "all_plots": all_plots,
-        "plot_from_file": plot_from_file,
-    }
+    module, function, extras = COMMANDS[name]
+    with require(*extras, feature=f"python -m sb3_hier.zoo {name}"):
+        return getattr(importlib.import_module(module), function)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -87,16 +79,22 @@ def main(argv: list[str] | None = None) -> int:
     :param argv: e.g. ``["train", "--algo", "hsac", "--env", "sb3_hier/PointMass-v0", "-n", "500"]``.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = _commands()
-    if not argv or argv[0] not in commands:
+    if not argv or argv[0] not in COMMANDS:
         given = repr(argv[0]) if argv else "nothing"
-        print(f"python -m sb3_hier.zoo: got {given}; expected one of {', '.join(commands)} followed by rl-zoo3's arguments")
+        print(f"python -m sb3_hier.zoo: got {given}; expected one of {', '.join(COMMANDS)} followed by rl-zoo3's arguments")
         return 2
-    register()
+    from sb3_hier.common.extras import MissingExtraError
+
+    try:
+        register()
+        run = _command(argv[0])
+    except MissingExtraError as e:
+        print(f"python -m sb3_hier.zoo {argv[0]}: error: {e}", file=sys.stderr)
+        return 2
     old = sys.argv
     sys.argv = [f"sb3_hier.zoo {argv[0]}", *argv[1:]]
     try:
-        commands[argv[0]]()
+        run()
     finally:
         sys.argv = old
     return 0

@@ -14,6 +14,8 @@ import logging
 import os
 from types import ModuleType
 
+from sb3_hier.common.extras import MissingExtraError, require
+
 ROBOSUITE_LOGGER = "robosuite_logs"
 
 
@@ -26,12 +28,16 @@ def robosuite_import() -> ModuleType:
     """Import and return :mod:`robosuite` with its import-time warnings silenced (idempotent).
 
     :return: the robosuite module.
+    :raises MissingExtraError: when robosuite is not installed (``pip install "sb3-hier[robosuite]"``).
     """
     logger = logging.getLogger(ROBOSUITE_LOGGER)
     quiet = _BelowError()
     logger.addFilter(quiet)
     try:
-        import robosuite
+        with require("robosuite", feature="the Panda envs, sb3_hier/Panda*-v0"):
+            import robosuite
+    except MissingExtraError:
+        raise
     except (ImportError, AttributeError) as e:
         # mujoco loads the GL backend named by MUJOCO_GL at import time; a backend whose library is missing
         # (e.g. osmesa without libOSMesa) fails deep inside PyOpenGL with an unhelpful message.

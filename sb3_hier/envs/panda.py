@@ -28,6 +28,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sb3_hier.common.extras import require
 from sb3_hier.common.goals import GoalSpec
 from sb3_hier.envs._robosuite import robosuite_import
 
@@ -112,7 +113,8 @@ def make_controller_config(controller: str = "JOINT_TORQUE", torque_scale: float
     if not isinstance(torque_scale, (int, float)) or not 0.0 < float(torque_scale) <= 1.0:
         raise ValueError(f"torque_scale={torque_scale!r}: must be a float in (0, 1] (fraction of the actuator limits)")
     robosuite_import()
-    from robosuite.controllers import load_composite_controller_config, load_part_controller_config
+    with require("robosuite", feature="the Panda envs, sb3_hier/Panda*-v0"):
+        from robosuite.controllers import load_composite_controller_config, load_part_controller_config
 
     cfg = load_composite_controller_config(controller="BASIC", robot="Panda")
     if controller == "JOINT_TORQUE":

@@ -22,16 +22,18 @@ from typing import Any
 
 import numpy as np
 
+from sb3_hier.common.extras import require
 from sb3_hier.envs._robosuite import robosuite_import
 
-robosuite_import()
+robosuite_import()  # first: quiet robosuite's import-time warnings
 
-from robosuite.environments.manipulation.lift import Lift  # noqa: E402
-from robosuite.environments.manipulation.manipulation_env import ManipulationEnv  # noqa: E402
-from robosuite.models.arenas import TableArena  # noqa: E402
-from robosuite.models.tasks import ManipulationTask  # noqa: E402
-from robosuite.utils.mjcf_utils import new_site  # noqa: E402
-from robosuite.utils.observables import Observable, sensor  # noqa: E402
+with require("robosuite", feature=__name__):
+    from robosuite.environments.manipulation.lift import Lift
+    from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
+    from robosuite.models.arenas import TableArena
+    from robosuite.models.tasks import ManipulationTask
+    from robosuite.utils.mjcf_utils import new_site
+    from robosuite.utils.observables import Observable, sensor
 
 __all__ = ["Reach", "PickPlaceTarget"]
 

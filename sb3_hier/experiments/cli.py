@@ -5,12 +5,17 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import shlex
 import sys
+from collections.abc import Callable
 from typing import Any
 
+from sb3_hier.common.extras import MissingExtraError, require
 from sb3_hier.experiments.config import ALGOS, ConfigError, parse_key_values
+
+Handler = Callable[[argparse.Namespace], int]
 
 
 def _kv(items: list[str] | None, flag: str) -> dict[str, Any]:
@@ -44,6 +49,27 @@ def _add_train_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--device", default="auto")
 
 
+def _requires(*extras: str) -> Callable[[Handler], Handler]:
+    """Run a ``cmd_<verb>`` handler inside :func:`~sb3_hier.common.extras.require`, so that a missing optional module
+    fails with one message naming every extra the verb needs (``pip install "sb3-hier[zoo,plots]"`` for ``plot``).
+
+    :param extras: the extras of the verb.
+    """
+
+    def decorate(handler: Handler) -> Handler:
+        feature = "sb3-hier " + handler.__name__.removeprefix("cmd_")
+
+        @functools.wraps(handler)
+        def run(args: argparse.Namespace) -> int:
+            with require(*extras, feature=feature):
+                return handler(args)
+
+        return run
+
+    return decorate
+
+
+@_requires("zoo")
 def cmd_train(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.train import train
 
@@ -75,6 +101,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+@_requires("zoo")
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.evaluate import RESULT_COLUMNS, evaluate, format_rows, write_rows
 
@@ -97,6 +124,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+@_requires("zoo")
 def cmd_robustness(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.robustness import robustness
 
@@ -108,6 +136,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
+@_requires("zoo", "plots")
 def cmd_plot(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.plot import plot
 
@@ -116,6 +145,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+@_requires("zoo")
 def cmd_sweep(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.sweep import sweep
 
@@ -132,6 +162,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+@_requires("zoo")
 def cmd_package(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.package import package
 
@@ -220,4 +251,4 @@ def add_commands(sub: Any) -> None:
 
 
 #: the verbs whose errors are user errors (printed as one line, exit code 2)
-USER_ERRORS = (ConfigError, FileNotFoundError, ValueError)
+USER_ERRORS = (ConfigError, FileNotFoundError, ValueError, MissingExtraError)

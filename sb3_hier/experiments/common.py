@@ -12,6 +12,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sb3_hier.common.extras import require
+
 #: files of a run folder written by ``train``
 MODEL_FILE = "model.zip"
 RUN_FILE = "run.json"
@@ -132,7 +134,8 @@ def mean_ci(values: Sequence[float] | np.ndarray, confidence: float = 0.95) -> t
         return math.nan, math.nan
     if x.size == 1:
         return float(x[0]), 0.0
-    from scipy import stats
+    with require("zoo", feature="mean_ci (confidence intervals)"):
+        from scipy import stats
 
     half = float(stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
     return float(x.mean()), half

@@ -16,12 +16,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from stable_baselines3 import DDPG, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+from sb3_hier.common.extras import require
 from sb3_hier.envs import ENV_SPECS
 
 #: algorithm name on the command line -> class. The flat baselines are SB3's own SAC and DDPG.
@@ -40,7 +40,13 @@ ZOO_KEYS = frozenset(
 #: constructor arguments the run machinery sets itself (never from a config).
 RESERVED_KEYS = frozenset({"env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"})
 
-DEFAULT_CONFIG_DIR = Path(__file__).resolve().parents[2] / "zoo_configs"
+#: where the default ``<algo>.yml`` files are found, first to last: inside the installed package (a regular
+#: ``pip install`` ships the repository's top-level ``zoo_configs/`` as ``sb3_hier/zoo_configs``, see pyproject.toml),
+#: then in the source checkout that holds this package (editable installs, running from a clone).
+CONFIG_DIRS = (Path(__file__).resolve().parents[1] / "zoo_configs", Path(__file__).resolve().parents[2] / "zoo_configs")
+
+#: the folder of the default configs: the first of :data:`CONFIG_DIRS` that exists
+DEFAULT_CONFIG_DIR = next((d for d in CONFIG_DIRS if d.is_dir()), CONFIG_DIRS[-1])
 
 
 class ConfigError(ValueError):
@@ -101,15 +107,24 @@ def valid_keys(algo: str) -> set[str]:
 
 
 def config_file(algo: str, config: str | Path | None = None) -> Path:
-    """The hyperparameter file: ``config`` if given, else ``zoo_configs/<algo>.yml`` of this checkout.
+    """The hyperparameter file: ``config`` if given, else ``<algo>.yml`` in :data:`DEFAULT_CONFIG_DIR`.
 
     :param algo: algorithm name.
     :param config: path of a yml file, or None.
     :raises ConfigError: when the file does not exist.
     """
-    path = Path(config) if config is not None else DEFAULT_CONFIG_DIR / f"{algo}.yml"
+    if config is not None:
+        path = Path(config)
+        if not path.is_file():
+            raise ConfigError(f"--config {str(path)!r}: no such file")
+        return path
+    path = DEFAULT_CONFIG_DIR / f"{algo}.yml"
     if not path.is_file():
-        raise ConfigError(f"--config {str(path)!r}: no such file")
+        looked = " and ".join(repr(str(d / f"{algo}.yml")) for d in CONFIG_DIRS)
+        raise ConfigError(
+            f"no default config for {algo!r}: looked for {looked} (a regular install ships them in sb3_hier/zoo_configs; "
+            "reinstall sb3-hier, or pass --config path/to/<algo>.yml)"
+        )
     return path
 
 
@@ -128,6 +143,9 @@ def load_config(algo: str, env_id: str, config: str | Path | None = None) -> dic
         exec(compile(path.read_text(), str(path), "exec"), scope)
         table = scope.get("hyperparams")
     else:
+        with require("zoo", feature=f"reading {path.name}"):
+            import yaml
+
         table = yaml.safe_load(path.read_text())
     if not isinstance(table, Mapping):
         raise ConfigError(f"--config {str(path)!r}: expected a mapping env id -> hyperparameters")

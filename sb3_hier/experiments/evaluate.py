@@ -8,12 +8,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.common.extras import require
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import CONFIG_FILE, MODEL_FILE, RUN_FILE, make_env
+
+with require("zoo", feature=__name__):
+    import yaml
 
 RESULT_COLUMNS = ["force", "noise", "friction", "deterministic", "success_rate", "mean_return", "mean_length", "episodes"]
 

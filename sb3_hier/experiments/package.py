@@ -15,12 +15,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 
+from sb3_hier.common.extras import require
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import CONFIG_FILE, MODEL_FILE, env_slug, read_run
 from sb3_hier.experiments.robustness import evaluate_runs
+
+with require("zoo", feature=__name__):
+    import yaml
 
 PANDA_FORCES = (0.0, 5.0, 10.0, 15.0)
 
@@ -31,7 +34,8 @@ def default_forces(env_id: str) -> tuple[float, ...]:
 
 
 def _model_card(config: dict[str, Any], results: dict[str, Any], repo_id: str | None) -> str:
-    from huggingface_hub import EvalResult, ModelCard, ModelCardData
+    with require("zoo", feature="the model card"):
+        from huggingface_hub import EvalResult, ModelCard, ModelCardData
 
     env, algo = config["env"], config["algo"]
     evals = [
@@ -217,6 +221,7 @@ def load_packaged(folder: str | Path, env: Any = None, device: str = "auto") -> 
 
 def download(repo_id: str, local_dir: str | Path | None = None) -> str:
     """Fetch a packaged model folder from the Hub (needs network) and return its local path."""
-    from huggingface_hub import snapshot_download
+    with require("zoo", feature="download()"):
+        from huggingface_hub import snapshot_download
 
     return str(snapshot_download(repo_id=repo_id, local_dir=None if local_dir is None else str(local_dir)))

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from sb3_hier.common.extras import require
 from sb3_hier.experiments.common import EVAL_FILE, find_runs, mean_ci, read_run
 from sb3_hier.experiments.evaluate import write_rows
 from sb3_hier.experiments.train import read_evaluations
@@ -68,10 +69,11 @@ def learning_curves(runs: Sequence[str | Path]) -> list[dict[str, Any]]:
 
 
 def _pyplot() -> Any:
-    import matplotlib
+    with require("plots", feature="sb3-hier plot"):
+        import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
 
     return plt
 

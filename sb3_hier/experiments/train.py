@@ -22,13 +22,13 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.common.extras import require
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import (
     CHECKPOINT_DIR,
@@ -42,6 +42,10 @@ from sb3_hier.experiments.common import (
     git_dirty,
     make_env,
 )
+
+with require("zoo", feature=__name__):
+    import tensorboard  # noqa: F401  (SB3 writes each run's TensorBoard log, tb/)
+    import yaml
 
 EVAL_COLUMNS = ["timesteps", "success_rate", "mean_return", "mean_length", "episodes", "wall_seconds"]
 

@@ -7,8 +7,8 @@ import json
 import sys
 from typing import Any
 
-from sb3_hier.tuning.spaces import SEARCH_SPACES
-from sb3_hier.tuning.study import PRUNERS, SAMPLERS
+from sb3_hier.common.extras import MissingExtraError, require
+from sb3_hier.tuning.spaces import PRUNERS, SAMPLERS, SEARCH_SPACES
 
 EPILOG = """storage: nothing = <out>/study.db (SQLite, one process); postgresql://user@host:port/db = many workers and
 machines, a killed worker's trial is failed by the heartbeat and retried; path.log = journal file (several processes
@@ -52,7 +52,8 @@ def _kv(items: list[str], flag: str, algo: str | None = None) -> dict[str, Any]:
 
 def cmd_tune(args: argparse.Namespace) -> int:
     """Handler of ``tune``."""
-    from sb3_hier.tuning.study import TuneSettings, tune
+    with require("tune", feature="sb3-hier tune"):
+        from sb3_hier.tuning.study import TuneSettings, tune
 
     study_name = args.study_name or f"{args.algo}-{args.env.replace('/', '-')}"
     settings = TuneSettings(
@@ -115,6 +116,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return cmd_tune(args)
-    except (ConfigError, ValueError, FileNotFoundError) as e:
+    except (ConfigError, ValueError, FileNotFoundError, MissingExtraError) as e:
         parser.exit(2, f"sb3-hier tune: error: {e}\n")
     return 0  # pragma: no cover

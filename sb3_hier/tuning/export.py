@@ -19,11 +19,13 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-import optuna
-import yaml
-from optuna.trial import FrozenTrial, TrialState
-
+from sb3_hier.common.extras import MissingExtraError, require
 from sb3_hier.tuning.objective import FAILURE_ATTR, INTERRUPTED_ATTR, jsonable
+
+with require("tune", feature=__name__):
+    import optuna
+    import yaml
+    from optuna.trial import FrozenTrial, TrialState
 
 
 def _yaml_value(key: str, value: Any) -> Any:
@@ -135,14 +137,19 @@ def write_tables(study: optuna.Study, out: str | Path) -> tuple[Path, Path]:
 def write_plots(study: optuna.Study, out: str | Path) -> dict[str, str]:
     """Optuna's optimization history, parameter importances and intermediate values as PNG files.
 
-    A plot that cannot be made (e.g. importances need two completed trials with varying parameters) is skipped;
-    the reason is returned in place of the path (``"skipped: ..."``).
+    A plot that cannot be made (e.g. importances need two completed trials with varying parameters, or matplotlib is
+    not installed) is skipped; the reason is returned in place of the path (``"skipped: ..."``).
     """
-    import matplotlib
+    names = ("optimization_history", "param_importances", "intermediate_values")
+    try:
+        with require("plots", feature="the study plots"):
+            import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from optuna.visualization import matplotlib as ovm
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+            from optuna.visualization import matplotlib as ovm
+    except MissingExtraError as e:
+        return {name: f"skipped: {e}" for name in names}
 
     out = Path(out)
     result: dict[str, str] = {}

@@ -20,10 +20,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import optuna
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sb3_hier.common.extras import require
 from sb3_hier.tuning.spaces import search_space
+
+with require("tune", feature=__name__):
+    import optuna
 
 #: user attribute holding why a trial failed (a trial with it counts towards ``--trials``; a killed one does not)
 FAILURE_ATTR = "failure"

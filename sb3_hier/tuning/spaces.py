@@ -18,9 +18,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import optuna
+from sb3_hier.common.extras import require
+
+if TYPE_CHECKING:  # only in annotations: the parsers of `sb3-hier` import this module without optuna installed
+    import optuna
+
+#: pruners and samplers of ``sb3-hier tune`` (built by :mod:`sb3_hier.tuning.study`)
+PRUNERS = ("median", "hyperband", "none")
+SAMPLERS = ("tpe", "random")
 
 #: named network sizes (both levels of a hierarchical policy use the same ``net_arch``)
 NET_ARCHS: dict[str, list[int]] = {"tiny": [16, 16], "small": [64, 64], "medium": [256, 256], "big": [400, 300]}
@@ -308,7 +315,8 @@ def register_with_rl_zoo3() -> dict[str, SamplerFn]:
 
     :return: the samplers registered, by algorithm name.
     """
-    import rl_zoo3.hyperparams_opt as hpo
+    with require("zoo", feature="register_with_rl_zoo3"):
+        import rl_zoo3.hyperparams_opt as hpo
 
     samplers = {name: SEARCH_SPACES[name].sample for name in ZOO_TUNED_ALGOS}
     hpo.HYPERPARAMS_SAMPLER.update(samplers)

@@ -26,8 +26,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import optuna
-from optuna.storages import BaseStorage, RDBStorage, RetryHeartbeatStaleTrialCallback
+from sb3_hier.common.extras import require
+
+with require("tune", feature=__name__):
+    import optuna
+    from optuna.storages import BaseStorage, RDBStorage, RetryHeartbeatStaleTrialCallback
 
 STORAGE_KINDS = ("sqlite", "postgresql", "rdb", "journal")
 
@@ -122,6 +125,10 @@ def make_storage(
     grace = 2 * heartbeat_interval + 5 if grace_period is None else grace_period
     if not (isinstance(grace, int) and grace > heartbeat_interval):
         raise ValueError(f"--grace-period {grace!r}: must be an integer > --heartbeat-interval ({heartbeat_interval})")
+    if spec.url.startswith(("postgresql://", "postgresql+psycopg://")):
+        # Optuna turns SQLAlchemy's missing-driver error into a generic "install an appropriate module": name it here.
+        with require("tune", feature="--storage postgresql://..."):
+            import psycopg  # noqa: F401
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         return RDBStorage(

@@ -23,15 +23,14 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import optuna
-from optuna.trial import FrozenTrial, TrialState
-
+from sb3_hier.common.extras import require
 from sb3_hier.tuning.objective import FAILURE_ATTR, INTERRUPTED_ATTR, Objective
-from sb3_hier.tuning.spaces import search_space
+from sb3_hier.tuning.spaces import PRUNERS, SAMPLERS, search_space
 from sb3_hier.tuning.storage import ClaimLock, StorageSpec, make_storage, parse_storage
 
-PRUNERS = ("median", "hyperband", "none")
-SAMPLERS = ("tpe", "random")
+with require("tune", feature=__name__):
+    import optuna
+    from optuna.trial import FrozenTrial, TrialState
 
 
 @dataclass
