@@ -34,6 +34,7 @@ def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
     assert result["vec_env"] == {algo: "SubprocVecEnv" if algo == "hsac-overlap" else "DummyVecEnv" for algo in algos}
 
 
+@pytest.mark.slow
 def test_throughput_benchmark_with_subprocess_env_and_env_kwargs(tmp_path):
     result = _run(tmp_path, "--algos", "hsac", "hsac-overlap", "--subproc", "--env-kwarg", "horizon=50")
     assert result["vec_env"] == {"hsac": "SubprocVecEnv", "hsac-overlap": "SubprocVecEnv"}

@@ -197,6 +197,7 @@ def test_sweep_skips_finished_runs(swept, capsys):
         sweep(["sac"], [ENV], [0], swept, timesteps=10, hparams=["ppo:learning_rate=1"])
 
 
+@pytest.mark.slow
 def test_sweep_in_processes(tmp_path):
     rows = sweep(["sac", "hddpg"], [ENV], [0], tmp_path, timesteps=60, jobs=2, hparams=TINY, env_kwargs=["horizon=30"],
                  train_args={"eval_freq": 0, "eval_episodes": 1}, verbose=False)  # fmt: skip

@@ -312,6 +312,7 @@ def _reach_env() -> gym.Env:
     return gym.make("sb3_hier/PandaReach-v0", horizon=3)
 
 
+@pytest.mark.slow
 def test_subproc_vec_env_goal_spec_and_time_limit() -> None:
     from stable_baselines3.common.vec_env import SubprocVecEnv
 

@@ -103,8 +103,13 @@ def test_relabeling_recovers_the_true_goal_from_a_corrupted_one():
     assert result.relabeled.item() and result.chosen.item() != 0
     # the chosen goal is near g* and much nearer than the stored one
     assert np.linalg.norm(chosen - true_goal) < 0.4, chosen
-    assert np.linalg.norm(corrupted - true_goal) > 3.0
-    # and its score beats the stored goal's by a wide margin
+    assert np.linalg.norm(chosen - true_goal) < 0.2 * np.linalg.norm(chosen - corrupted), chosen
+    # candidate 0 is the stored goal: its score is that goal's own segment log-likelihood ...
+    stored_goal, _, _, seg_obs, seg_act, mask = tensors
+    log_likelihood = policy.worker_log_likelihood
+    stored = segment_log_likelihoods(stored_goal[:, None], seg_obs, seg_act, mask, th.tensor([0, 1]), log_likelihood)
+    th.testing.assert_close(result.log_likelihoods[:, :1], stored)
+    # ... and the chosen goal's score beats it by a wide margin
     assert result.log_likelihoods[0, result.chosen[0]] > result.log_likelihoods[0, 0] + 100
 
 

@@ -25,6 +25,7 @@ ENV = "sb3_hier/PointMass-v0"
 ROOT = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path, tiny_tune_settings):
     s = tiny_tune_settings(tmp_path / "study")
     study = open_study(s, create=True)
@@ -90,6 +91,7 @@ def _sqlite_states(db: Path) -> list[str]:
         con.close()
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, capsys, tiny_tune_settings):
     """A real SIGINT to this process while trial 1 trains: the CLI returns 130, trial 0 is kept, trial 1 is marked
     interrupted (not counted), and the same command continues the study to the requested number."""
@@ -164,6 +166,7 @@ def run_threads(s: TuneSettings, n_workers: int) -> list[int]:
     return ran
 
 
+@pytest.mark.slow
 def test_journal_storage_workers_claim_exactly_n_trials(tmp_path, tiny_tune_settings):
     s = tiny_tune_settings(tmp_path, storage=str(tmp_path / "study.log"), n_trials=12, sampler="random")
     assert s.spec.kind == "journal"

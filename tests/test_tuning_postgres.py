@@ -53,6 +53,7 @@ def settings(tiny_tune_settings, pg_url):
     )
 
 
+@pytest.mark.slow
 def test_two_worker_processes_finish_exactly_n_trials(pg_url, tmp_path, settings):
     name = f"two-{uuid.uuid4().hex[:8]}"
     s = settings(tmp_path, name, jobs=2, n_trials=4)
@@ -75,6 +76,7 @@ def _trials(name: str, url: str):
     return optuna.load_study(study_name=name, storage=url).trials
 
 
+@pytest.mark.slow
 def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path, settings):
     name = f"kill-{uuid.uuid4().hex[:8]}"
     optuna.create_study(study_name=name, storage=pg_url, direction="maximize")  # before the worker: no table race
@@ -113,6 +115,7 @@ def test_killed_worker_trial_is_failed_by_heartbeat_and_retried(pg_url, tmp_path
     assert res.counts["total"] == 3  # the killed trial, one new trial, the retry
 
 
+@pytest.mark.slow
 def test_many_workers_claim_exactly_n_trials_under_the_advisory_lock(pg_url, tmp_path, settings):
     """Storage mechanics only (a cheap objective): 4 concurrent workers, 16 trials, never one more."""
     from test_tuning import run_threads

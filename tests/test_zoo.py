@@ -27,6 +27,7 @@ def zoo_run(tmp_path_factory):
     return logs, proc.stdout
 
 
+@pytest.mark.slow
 def test_zoo_train_uses_our_algorithm_and_config(zoo_run):
     logs, stdout = zoo_run
     run = logs / "hsac" / "sb3_hier-PointMassDense-v0_1"
@@ -38,6 +39,7 @@ def test_zoo_train_uses_our_algorithm_and_config(zoo_run):
     assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [150, 300]
 
 
+@pytest.mark.slow
 def test_rl_zoo3_plot_train_reads_success(zoo_run, monkeypatch):
     import matplotlib
 
