@@ -415,5 +415,5 @@ def test_point_maze_with_only_the_policy_name_infers_dims_and_range():
     assert model.goal_dims.tolist() == [0, 1] and model.goal_range_pending
     model.learn(model.learning_starts + 20)
     assert not model.goal_range_pending
-    # PointMaze's ball moves well under a maze cell (1 unit) per 10 steps of one held action, and not zero
-    assert np.all(model.goal_range > 0.05) and np.all(model.goal_range < 3.0)
+    # PointMaze's ball moves at most 0.05 per step (its velocity is clipped at 5, dt 0.01): 0.5 per 10 steps, x2
+    np.testing.assert_allclose(model.goal_range, [1.0, 1.0], atol=0.05)

@@ -32,19 +32,40 @@ def test_run(algo, tiny_kwargs):
     assert model._n_manager_updates > 0 and model._n_updates > 0
 
 
-def test_defaults_are_the_seed_table_1():
+def test_defaults_are_table_1_except_the_measured_manager_settings():
     model = HierarchicalSAC("MlpPolicy", ENV_ID)
     assert (model.learning_rate, model.batch_size, model.buffer_size) == (3e-4, 256, 1_000_000)
-    assert (model.manager_learning_rate, model.manager_batch_size, model.manager_buffer_size) == (1e-4, 128, 200_000)
+    assert (model.manager_batch_size, model.manager_buffer_size) == (128, 200_000)
     assert model.gamma == model.manager_gamma == 0.99 and model.tau == model.manager_tau == 0.005
     assert model.manager_period == 10
     assert float(model.policy.worker_ent_coef.value()) == pytest.approx(0.2)
     assert not model.policy.worker_ent_coef.learned
-    assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 1e-4
     assert model.policy.worker.actor.optimizer.param_groups[0]["lr"] == 3e-4
     assert model.policy.net_arch == [256, 256]
-    # goal_dims="auto" read the point-mass env's spec
+    # the departures from Table 1 / HIRO, each measured in docs/benchmarks.md section 2
+    assert model.manager_learning_rate == 3e-4 and model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 3e-4
+    assert model.manager_gradient_steps == 1
+    assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
+    assert model.policy.manager_ent_coef.target_entropy == 0.0
+    assert model.worker_bootstraps_through_termination
+    # goal_dims/goal_range="auto" read the point-mass env's spec
     assert model.goal_dims.tolist() == [0, 1] and model.goal_range.tolist() == [2.0, 2.0]
+
+
+def test_table1_config_restores_the_seed_settings():
+    from pathlib import Path
+
+    from sb3_hier.experiments.config import load_config, resolve
+
+    table1 = Path(__file__).resolve().parents[1] / "zoo_configs" / "table1" / "hsac.yml"
+    kwargs, _ = resolve("hsac", load_config("hsac", "sb3_hier/PointUMaze-v0", table1))
+    kwargs["policy_kwargs"] = {"net_arch": [16]}
+    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointUMaze-v0", **kwargs)
+    assert model.manager_learning_rate == 1e-4 and model.manager_gradient_steps == -1
+    assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 1e-4
+    assert model.policy.manager_ent_coef.target_entropy == -2.0
+    assert not model.worker_bootstraps_through_termination
+    assert model.goal_range.tolist() == [3.0, 3.0]
 
 
 def test_worker_transitions_carry_the_intrinsic_reward_and_goal_transition(tiny_kwargs):

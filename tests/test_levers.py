@@ -158,8 +158,9 @@ def test_infer_goal_range_is_the_quantile_of_the_change_and_refuses_still_dims()
     from sb3_hier.common.goals import infer_goal_range
 
     changes = np.stack([np.linspace(-2, 2, 101), np.linspace(0, 0.5, 101)], axis=1)
-    np.testing.assert_allclose(infer_goal_range(changes, quantile=1.0), [2.0, 0.5], rtol=1e-6)
-    np.testing.assert_allclose(infer_goal_range(changes, quantile=0.5), [1.0, 0.25], rtol=1e-2)
+    np.testing.assert_allclose(infer_goal_range(changes, quantile=1.0, factor=1.0), [2.0, 0.5], rtol=1e-6)
+    np.testing.assert_allclose(infer_goal_range(changes, quantile=0.5, factor=1.0), [1.0, 0.25], rtol=1e-2)
+    np.testing.assert_allclose(infer_goal_range(changes, quantile=1.0), [4.0, 1.0], rtol=1e-6)  # twice the reach
     with pytest.raises(ValueError, match="did not move"):
         infer_goal_range(np.zeros((10, 2)))
 
@@ -177,10 +178,11 @@ def test_goal_range_auto_without_spec_is_inferred_from_committed_warmup_actions(
     acts = buf.segment_actions[warm]
     np.testing.assert_allclose(acts, np.repeat(acts[:, :1], model.manager_period, axis=1))
     changes = buf.next_observations[warm, :1] - buf.observations[warm, :1]
-    expected = np.quantile(np.abs(changes), 0.99, axis=0)
+    expected = 2.0 * np.quantile(np.abs(changes), 0.99, axis=0)
     np.testing.assert_allclose(model.goal_range, expected, rtol=1e-5)
-    # a held action of at most 1 moves x by at most 0.5 per step: the range is what c steps can reach
-    assert 0.5 * model.manager_period * 0.8 < model.goal_range[0] <= 0.5 * model.manager_period + 1e-5
+    # a held action of at most 1 moves x by at most 0.5 per step: the range is twice what c steps can reach
+    reach = 0.5 * model.manager_period
+    assert 2 * 0.8 * reach < model.goal_range[0] <= 2 * reach + 1e-5
     np.testing.assert_allclose(model.policy.goal_range_t.numpy(), expected, rtol=1e-5)
     assert model.subgoal_tolerance == pytest.approx(0.1 * float(expected[0]), rel=1e-5)
     model.save(tmp_path / "m")

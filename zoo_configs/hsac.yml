@@ -1,4 +1,5 @@
-# HierarchicalSAC hyperparameters in rl-zoo3's format (seed paper Table 1).
+# HierarchicalSAC hyperparameters in rl-zoo3's format (seed paper Table 1, except the manager
+# settings measured in docs/benchmarks.md §2; zoo_configs/table1/ keeps the paper's values).
 # Read by `sb3-hier train --algo hsac --config zoo_configs/hsac.yml` and by
 # `python -m sb3_hier.zoo train --algo hsac --env <id> -conf zoo_configs/hsac.yml`.
 # Panda tasks use OSC_POSE (the first comparison); zoo_configs/torque/hsac.yml is the paper-faithful JOINT_TORQUE option.
@@ -11,7 +12,11 @@ default: &default
   batch_size: 256
   buffer_size: 1000000
   ent_coef: 0.2                       # worker entropy coefficient (fixed)
-  manager_learning_rate: !!float 1e-4
+  manager_learning_rate: !!float 3e-4 # Table 1: 1e-4 (docs/benchmarks.md §2)
+  manager_gradient_steps: 1           # as often as the worker; HIRO/Table 1: one per manager transition
+  manager_ent_coef_learning_rate: !!float 3e-3
+  manager_target_entropy: 0.0
+  worker_bootstraps_through_termination: true   # HIRO
   manager_batch_size: 128
   manager_buffer_size: 200000
   gamma: 0.99
@@ -21,6 +26,17 @@ default: &default
   learning_starts: 10000
   policy_kwargs: "dict(net_arch=[256, 256])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+sb3_hier/PointUMaze-v0: &maze
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+
+sb3_hier/PointUMaze2x-v0:
+  <<: *maze
+
+sb3_hier/PointUMazeSparse-v0:
+  <<: *maze
 
 sb3_hier/PointMass-v0: &point
   <<: *default

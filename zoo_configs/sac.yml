@@ -8,12 +8,23 @@ default: &default
   learning_rate: !!float 3e-4
   batch_size: 256
   buffer_size: 1000000
-  ent_coef: 0.2
+  ent_coef: auto                      # SB3's learned entropy (Table 1's fixed 0.2: zoo_configs/table1/sac.yml)
   gamma: 0.99
   tau: 0.005
   learning_starts: 10000
   policy_kwargs: "dict(net_arch=[256, 256])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+sb3_hier/PointUMaze-v0: &maze
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+
+sb3_hier/PointUMaze2x-v0:
+  <<: *maze
+
+sb3_hier/PointUMazeSparse-v0:
+  <<: *maze
 
 sb3_hier/PointMass-v0: &point
   <<: *default

@@ -166,21 +166,24 @@ def resolve_goal_config(
     return dims_arr.astype(np.int64), range_arr.astype(np.float32)
 
 
-def infer_goal_range(changes: np.ndarray, quantile: float = 0.99) -> np.ndarray:
-    """A goal box from how far the goal dims moved over whole manager periods: the ``quantile`` of ``|Δ|`` per dim.
+def infer_goal_range(changes: np.ndarray, quantile: float = 0.99, factor: float = 2.0) -> np.ndarray:
+    """A goal box from how far the goal dims moved over whole manager periods: ``factor`` × the ``quantile`` of
+    ``|Δ|`` per dim.
 
-    Fed with segments of *committed* random actions (one action held for the whole period), this measures what a
-    worker can reach in c steps, which is what a sub-goal should ask for: a box much smaller caps the agent's speed,
-    one much larger asks for the unreachable.
+    Fed with segments of *committed* random actions (one action held for the whole period), the quantile measures
+    what a worker can reach in c steps. The box is twice that by default, like HIRO's ±10 on AntMaze, which is more
+    than c steps cover: with a scripted worker and uniformly random sub-goals, a box of 2× the reach solves 35–48%
+    of the U-maze's episodes against 22% at 1× (and 32% vs 20% on PointMaze_UMaze; docs/benchmarks.md §2).
 
     :param changes: ``s_{t+c}[dims] − s_t[dims]`` of complete segments, ``(n_segments, goal_dim)``.
-    :param quantile: which quantile of ``|Δ|`` per dim is the half-width (0.99: nearly the largest, robust to outliers).
+    :param quantile: which quantile of ``|Δ|`` per dim measures the reach (0.99: nearly the largest, robust to outliers).
+    :param factor: half-width as a multiple of that reach.
     :return: half-widths, ``(goal_dim,)`` float32.
     :raises ValueError: a goal dim that never moved (no range can be inferred for it).
     """
     if changes.ndim != 2 or len(changes) == 0:
         raise ValueError(f"infer_goal_range needs a non-empty (n_segments, goal_dim) array, got shape {changes.shape}")
-    ranges = np.quantile(np.abs(changes), quantile, axis=0)
+    ranges = factor * np.quantile(np.abs(changes), quantile, axis=0)
     still = np.flatnonzero(~(ranges > 0))
     if still.size:
         raise ValueError(

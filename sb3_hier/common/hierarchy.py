@@ -128,7 +128,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     Arguments without the ``manager_`` prefix are the worker's and mean what they mean in SB3's ``SAC``
     (``learning_rate``, ``buffer_size``, ``batch_size``, ``tau``, ``gamma``, ``train_freq``, ``gradient_steps``, …).
-    Defaults are the seed paper's Table 1.
+    Defaults are the seed paper's Table 1 except where a measurement says otherwise (``docs/benchmarks.md`` §2):
+    the manager trains as often as the worker (``manager_gradient_steps=1``, lr 3e-4, not 1 step per transition at
+    1e-4), its α has its own faster optimizer and a target entropy of 0, and the worker bootstraps through env
+    termination (HIRO). ``zoo_configs/table1/`` keeps the paper's values.
 
     :param policy: ``"MlpPolicy"`` (Box observations), ``"MultiInputPolicy"`` (Dict observations; the same class)
         or a :class:`~sb3_hier.common.policies.HierarchicalPolicy` subclass.
@@ -140,8 +143,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         shows the layout), and a key name (e.g. ``"achieved_goal"``) stands for that entry's indices.
     :param goal_range: half-widths of the goal box (a float for all dims, or one per dim). ``"auto"`` reads the env's
         ``goal_spec`` when it covers ``goal_dims``; otherwise it is inferred from the warm-up: each warm-up segment
-        holds one random action for its c steps, and the range is the 99th percentile of how far each goal dim moved
-        over a segment (:func:`~sb3_hier.common.goals.infer_goal_range`). The warm-up then lasts at least
+        holds one random action for its c steps, and the range is twice the 99th percentile of how far each goal dim
+        moved over a segment (:func:`~sb3_hier.common.goals.infer_goal_range`). The warm-up then lasts at least
         ``GOAL_RANGE_WARMUP_SEGMENTS`` × c steps; the inferred range is printed (``verbose >= 1``), logged as
         ``train/goal_range_mean`` and saved with the model.
     :param manager_period: the paper's c: env steps between two manager decisions (it also acts at episode start).
@@ -154,20 +157,25 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param train_freq: how often the worker trains, as in SB3 (``1`` or ``(1, "step")``).
     :param gradient_steps: worker gradient steps per training round (-1: as many as env steps collected).
     :param action_noise: extra exploration noise on the worker's scaled actions.
-    :param manager_learning_rate: the manager's learning rate (1e-4).
+    :param manager_learning_rate: the manager's learning rate (3e-4; Table 1: 1e-4).
     :param manager_buffer_size: manager transitions kept (2e5).
     :param manager_batch_size: the manager's minibatch size (128).
     :param manager_gamma: discount per manager transition (0.99).
     :param manager_tau: the manager's Polyak coefficient (0.005).
-    :param manager_gradient_steps: manager gradient steps per training round; -1 (default) = one per manager
-        transition collected since the last round, i.e. one every c env steps per env, as HIRO trains it.
+    :param manager_gradient_steps: manager gradient steps per training round (default 1: as many as the worker's,
+        i.e. c per manager transition); -1 = one per manager transition collected since the last round, i.e. one
+        every c env steps per env, as HIRO trains it. HIRO's rate is too slow for budgets of 10⁴–10⁵ steps: the
+        manager's values never learn from the episodes its exploration solves (measured, docs/benchmarks.md §2).
     :param manager_ent_coef: the manager's entropy coefficient. Default ``"auto_0.1"``: learned (the right
         temperature depends on the task's reward scale), starting at 0.1 because the manager's reward is scaled by
         ``manager_reward_scale`` = 0.1 — the effective temperature α / scale then starts at SB3's default of 1. With
         SB3's plain ``"auto"`` (α₀ = 1) and lr 1e-4, α stays near 1 for the first 10⁵ steps and swamps rewards of
         size 0.1 (measured: a sparse point-mass manager then stays uniform).
-    :param manager_ent_coef_learning_rate: Adam learning rate of the manager's learned α (``None``: the manager's
-        learning rate, as SB3 does for one level).
+    :param manager_ent_coef_learning_rate: Adam learning rate of the manager's learned α (default 3e-3; ``None``:
+        the manager's learning rate, as SB3 does for one level). With one manager transition per c steps, α at the
+        manager's rate barely moves (0.0975 → 0.087 in 15k steps).
+    :param manager_target_entropy: target entropy of the manager's learned α, in its [-1, 1] goal units (default
+        0.0; ``"auto"`` = −goal_dim as in SB3). The higher target keeps the manager exploring sub-goals longer.
     :param manager_reward_scale: R = scale × Σ env rewards over the segment. Default 0.1 (HIRO): the sum over c = 10
         steps is then on the scale of one env reward, so the manager's Q-values and losses stay comparable to a flat
         agent's whatever c is.
@@ -179,8 +187,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         actions is below this (the seed's variant); ``None`` always takes the argmax, as HIRO.
     :param subgoal_tolerance: distance under which a sub-goal counts as reached (``rollout/subgoal_reached`` and
         ``replan_on_subgoal_reached``; default: 10% of ‖goal_range‖).
-    :param worker_bootstraps_through_termination: the worker's TD target ignores the env's ``terminated`` (HIRO: the
-        worker's task — reach g — does not end when the env's episode does); ``False`` cuts it there as flat SAC does.
+    :param worker_bootstraps_through_termination: the worker's TD target ignores the env's ``terminated`` (default,
+        HIRO: the worker's task — reach g — does not end when the env's episode does); ``False`` cuts it there as
+        flat SAC does.
     :param replan_on_subgoal_reached: the manager acts as soon as the worker is within ``subgoal_tolerance`` of its
         sub-goal, not only every ``manager_period`` steps (the segment is then shorter than c).
     :param hide_goal_dims_from_worker: zero the goal dims' absolute values in the worker's input (HIRO's
@@ -234,14 +243,15 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         train_freq: int | tuple[int, str] = 1,
         gradient_steps: int = 1,
         action_noise: ActionNoise | None = None,
-        manager_learning_rate: float | Schedule = 1e-4,
+        manager_learning_rate: float | Schedule = 3e-4,
         manager_buffer_size: int = 200_000,
         manager_batch_size: int = 128,
         manager_gamma: float = 0.99,
         manager_tau: float = 0.005,
-        manager_gradient_steps: int = -1,
+        manager_gradient_steps: int = 1,
         manager_ent_coef: float | str = "auto_0.1",
-        manager_ent_coef_learning_rate: float | None = None,
+        manager_ent_coef_learning_rate: float | None = 3e-3,
+        manager_target_entropy: float | str = 0.0,
         manager_reward_scale: float = 0.1,
         intrinsic_reward_scale: float = 1.0,
         worker_env_reward_weight: float = 0.0,
@@ -249,7 +259,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         relabel_samples: int = 8,
         relabel_threshold: float | None = None,
         subgoal_tolerance: float | None = None,
-        worker_bootstraps_through_termination: bool = False,
+        worker_bootstraps_through_termination: bool = True,
         replan_on_subgoal_reached: bool = False,
         hide_goal_dims_from_worker: bool = False,
         overlap_updates_with_env: bool = False,
@@ -305,6 +315,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.manager_gradient_steps = manager_gradient_steps
         self.manager_ent_coef = manager_ent_coef
         self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
+        self.manager_target_entropy = manager_target_entropy
         self.manager_reward_scale = manager_reward_scale
         self.intrinsic_reward_scale = intrinsic_reward_scale
         self.worker_env_reward_weight = worker_env_reward_weight
@@ -378,7 +389,15 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
                 raise TypeError(f"{name}={getattr(self, name)!r}: must be True or False")
         if not (self.fused_updates is True or self.fused_updates is False or self.fused_updates == "auto"):
             raise ValueError(f"fused_updates={self.fused_updates!r}: must be True, False or 'auto'")
-        for name in ("goal_dims", "goal_range", "manager_period", "manager_ent_coef", "ent_coef", "hide_goal_dims"):
+        for name in (
+            "goal_dims",
+            "goal_range",
+            "manager_period",
+            "manager_ent_coef",
+            "ent_coef",
+            "hide_goal_dims",
+            "manager_target_entropy",
+        ):
             if name in self.policy_kwargs:
                 raise ValueError(f"policy_kwargs[{name!r}] is set by the algorithm; pass {name}=... to {type(self).__name__}")
 
@@ -391,6 +410,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "manager_lr_schedule": self.manager_lr_schedule,
             "manager_ent_coef": self.manager_ent_coef,
             "manager_ent_coef_learning_rate": self.manager_ent_coef_learning_rate,
+            "manager_target_entropy": self.manager_target_entropy,
             "hide_goal_dims": self.hide_goal_dims_from_worker,
             "replan_tolerance": self._replan_tolerance(),
         }

@@ -63,7 +63,7 @@ class HierarchicalPolicy(BasePolicy):
     :param worker_kwargs: extra kwargs of the worker's policy class only, override the above.
     :param manager_ent_coef: the manager's entropy coefficient (float, ``"auto"`` or ``"auto_<init>"``).
     :param worker_ent_coef: the worker's entropy coefficient (ignored by deterministic workers).
-    :param manager_target_entropy: target entropy of a learned manager α (``"auto"`` = −goal_dim).
+    :param manager_target_entropy: target entropy of a learned manager α (default 0; ``"auto"`` = −goal_dim).
     :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
     :param manager_ent_coef_learning_rate: learning rate of the manager's learned α (``None``: the manager's).
     :param hide_goal_dims: zero the goal dims' absolute values in the worker's input (HIRO's ``ZERO_OBS``).
@@ -96,7 +96,7 @@ class HierarchicalPolicy(BasePolicy):
         worker_kwargs: dict[str, Any] | None = None,
         manager_ent_coef: float | str = "auto_0.1",
         worker_ent_coef: float | str = 0.2,
-        manager_target_entropy: float | str = "auto",
+        manager_target_entropy: float | str = 0.0,
         worker_target_entropy: float | str = "auto",
         manager_ent_coef_learning_rate: float | None = None,
         hide_goal_dims: bool = False,

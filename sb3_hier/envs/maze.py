@@ -59,7 +59,7 @@ class PointMazeEnv(gym.Env):
         horizon: int | None = None,
         success_radius: float = 0.5,
         start_noise: float = 0.1,
-        goal_range_cells: float = 1.5,
+        goal_range_cells: float = 3.0,
         damping: float = 0.7,
         accel: float = 0.1,
         render_mode: str | None = None,

@@ -10,7 +10,11 @@ default: &default
   batch_size: 256
   buffer_size: 1000000
   ent_coef: 0.2                       # worker entropy coefficient (fixed)
-  manager_learning_rate: !!float 1e-4
+  manager_learning_rate: !!float 3e-4 # Table 1: 1e-4 (docs/benchmarks.md §2)
+  manager_gradient_steps: 1
+  manager_ent_coef_learning_rate: !!float 3e-3
+  manager_target_entropy: 0.0
+  worker_bootstraps_through_termination: true
   manager_batch_size: 128
   manager_buffer_size: 200000
   gamma: 0.99

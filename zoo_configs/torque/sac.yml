@@ -8,7 +8,7 @@ default: &default
   learning_rate: !!float 3e-4
   batch_size: 256
   buffer_size: 1000000
-  ent_coef: 0.2
+  ent_coef: auto                      # SB3's learned entropy (Table 1's fixed 0.2: zoo_configs/table1/sac.yml)
   gamma: 0.99
   tau: 0.005
   learning_starts: 10000

@@ -1,0 +1,56 @@
+# The seed paper's Table 1, unchanged: `sb3-hier train --algo hsac --config zoo_configs/table1/hsac.yml`.
+# zoo_configs/hsac.yml holds the project's defaults, which depart from it where docs/benchmarks.md §2 measured why.
+# HierarchicalSAC hyperparameters in rl-zoo3's format (seed paper Table 1).
+# Read by `sb3-hier train --algo hsac --config zoo_configs/hsac.yml` and by
+# `python -m sb3_hier.zoo train --algo hsac --env <id> -conf zoo_configs/hsac.yml`.
+# Panda tasks use OSC_POSE (the first comparison); zoo_configs/torque/hsac.yml is the paper-faithful JOINT_TORQUE option.
+default: &default
+  n_timesteps: !!float 1e7            # seed: 10M env steps per run
+  policy: MlpPolicy
+  n_envs: 1
+  manager_period: 10                  # c
+  learning_rate: !!float 3e-4         # worker
+  batch_size: 256
+  buffer_size: 1000000
+  ent_coef: 0.2                       # worker entropy coefficient (fixed)
+  manager_learning_rate: !!float 1e-4
+  manager_gradient_steps: -1          # one manager step per manager transition (HIRO)
+  manager_ent_coef_learning_rate: null # the manager's lr
+  manager_target_entropy: auto        # -goal_dim (SB3's default)
+  worker_bootstraps_through_termination: false
+  manager_batch_size: 128
+  manager_buffer_size: 200000
+  gamma: 0.99
+  manager_gamma: 0.99
+  tau: 0.005
+  manager_tau: 0.005
+  learning_starts: 10000
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+sb3_hier/PointUMaze-v0: &maze
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+  goal_range: 3.0                     # the maze's goal box before this project widened it to 6
+
+sb3_hier/PointMass-v0: &point
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+
+sb3_hier/PointMassDense-v0:
+  <<: *point
+
+sb3_hier/PandaReach-v0: &panda
+  <<: *default
+  env_kwargs: "dict(controller='OSC_POSE')"
+
+sb3_hier/PandaLift-v0:
+  <<: *panda
+
+sb3_hier/PandaPickPlace-v0:
+  <<: *panda
+
+sb3_hier/PandaStack-v0:
+  <<: *panda
