@@ -181,7 +181,10 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
             stats_ = [ci95([r[key] for r in mine if r["timesteps"] == s]) for s in steps]
             mean, half = np.array([m for m, _ in stats_]), np.array([h for _, h in stats_])
             ax.plot(steps, mean, label=f"{name} ({n_seeds} seeds)")
-            ax.fill_between(steps, mean - half, mean + half, alpha=0.2)
+            low, high = mean - half, mean + half
+            if key.endswith("_success"):  # a rate: the t-interval of 3 seeds can overshoot [0, 1]
+                low, high = np.clip(low, 0, 1), np.clip(high, 0, 1)
+            ax.fill_between(steps, low, high, alpha=0.2)
             ax.set_ylabel(label)
     for ax in axes:
         ax.set_xlabel("env steps")

@@ -111,9 +111,11 @@ def test_goal_dims_are_visible_by_default(tiny_kwargs):
 def test_manager_entropy_coefficient_has_its_own_learning_rate(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=3e-3, **tiny_kwargs)
     assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
-    assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 1e-4
+    assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 3e-4
     default = HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs)
-    assert default.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 1e-4
+    assert default.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
+    follows = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=None, **tiny_kwargs)
+    assert follows.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-4  # None: the manager's lr
     with pytest.raises(ValueError, match="manager_ent_coef_learning_rate"):
         HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=0.0)
     with pytest.raises(TypeError, match="replan_on_subgoal_reached"):
