@@ -30,7 +30,7 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
 from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
 from torch import nn
@@ -45,6 +45,7 @@ from sb3_hier.common.goals import (
     intrinsic_reward,
     resolve_goal_config,
 )
+from sb3_hier.common.hindsight import hindsight_transitions, sample_hindsight_indices
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
 from sb3_hier.common.spaces import FlatObservation
@@ -71,6 +72,14 @@ def _check_finite(name: str, value: Any, minimum: float | None = None, strict: b
     if minimum is not None and (number <= minimum if strict else number < minimum):
         raise ValueError(f"{name}={value!r}: must be {'>' if strict else '>='} {minimum}")
     return number
+
+
+def _check_fraction(name: str, value: Any) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}={value!r}: must be a float in [0, 1)")
+    if not 0.0 <= float(value) < 1.0:  # also refuses NaN
+        raise ValueError(f"{name}={value!r}: must be a float in [0, 1) (0: off; 1 would leave no real transition)")
+    return float(value)
 
 
 def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, algo: str) -> None:
@@ -181,6 +190,14 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         agent's whatever c is.
     :param intrinsic_reward_scale: the worker's reward is ``scale × −‖s + g − s'‖``.
     :param worker_env_reward_weight: fraction of the env reward added to the worker's reward (default 0: pure HIRO).
+    :param worker_hindsight_fraction: fraction of every worker minibatch replaced by hindsight transitions
+        (:mod:`sb3_hier.common.hindsight`): HER's "future" strategy restricted to the manager segment, as HAC's
+        hindsight goal transitions. A step i of a stored segment (read from the manager buffer) is relabeled with
+        the change achieved at a later step j of the same segment, j uniform in (i, k]: g_i = s_j − s_i on the goal
+        dims, paid ``intrinsic_reward_scale`` × −‖s_j − s_{i+1}‖. ``worker_env_reward_weight`` is not applied to
+        these rows (the manager buffer keeps only the segment's summed reward, not the per-step env rewards). A float
+        in [0, 1); off by default (0.0: the minibatch, and every random draw, are those of the plain algorithm);
+        measured in docs/benchmarks.md §2.
     :param relabel: apply the off-policy correction to sampled manager transitions.
     :param relabel_samples: Gaussian candidates around the achieved change (8 in HIRO: 10 candidates in all).
     :param relabel_threshold: relabel only when the stored goal's mean per-step log-likelihood of the recorded
@@ -255,6 +272,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         manager_reward_scale: float = 0.1,
         intrinsic_reward_scale: float = 1.0,
         worker_env_reward_weight: float = 0.0,
+        worker_hindsight_fraction: float = 0.0,
         relabel: bool = True,
         relabel_samples: int = 8,
         relabel_threshold: float | None = None,
@@ -319,6 +337,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.manager_reward_scale = manager_reward_scale
         self.intrinsic_reward_scale = intrinsic_reward_scale
         self.worker_env_reward_weight = worker_env_reward_weight
+        self.worker_hindsight_fraction = worker_hindsight_fraction
         self.relabel = relabel
         self.relabel_samples = relabel_samples
         self.relabel_threshold = relabel_threshold
@@ -376,6 +395,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.manager_reward_scale = _check_finite("manager_reward_scale", self.manager_reward_scale)
         self.intrinsic_reward_scale = _check_finite("intrinsic_reward_scale", self.intrinsic_reward_scale, minimum=0.0)
         self.worker_env_reward_weight = _check_finite("worker_env_reward_weight", self.worker_env_reward_weight)
+        self.worker_hindsight_fraction = _check_fraction("worker_hindsight_fraction", self.worker_hindsight_fraction)
         if self.relabel_threshold is not None:
             self.relabel_threshold = _check_finite("relabel_threshold", self.relabel_threshold)
         if self.subgoal_tolerance is not None:
@@ -706,6 +726,60 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         """
         raise NotImplementedError
 
+    def _n_hindsight_rows(self, batch_size: int) -> int:
+        """Hindsight rows in a worker minibatch: none until the manager buffer holds a segment, and never all of it.
+
+        :param batch_size: rows in the minibatch.
+        """
+        if self.worker_hindsight_fraction <= 0 or self.manager_buffer.size() == 0:
+            return 0
+        return min(round(self.worker_hindsight_fraction * batch_size), batch_size - 1)
+
+    def _sample_worker_batch(self, batch_size: int) -> ReplayBufferSamples:
+        """A worker minibatch: ``batch_size`` rows of the worker buffer, of which ``worker_hindsight_fraction`` are
+        replaced by hindsight transitions built from the manager buffer's segments (HER "future", HAC).
+
+        :param batch_size: rows in all.
+        """
+        n_hindsight = self._n_hindsight_rows(batch_size)
+        if n_hindsight == 0:
+            return self.replay_buffer.sample(batch_size)  # the plain algorithm's batch, with the same random draws
+        regular = self.replay_buffer.sample(batch_size - n_hindsight)
+        buffer = self.manager_buffer
+        rows, steps, achieved = sample_hindsight_indices(buffer.segment_lengths, buffer.size(), n_hindsight)
+        data = hindsight_transitions(
+            buffer.segment_observations,
+            buffer.segment_actions,
+            buffer.next_observations,
+            buffer.segment_lengths,
+            buffer.dones,
+            buffer.timeouts,
+            rows,
+            steps,
+            achieved,
+            self._goal_dims_np,
+            reward_scale=self.intrinsic_reward_scale,
+            cut_at_termination=not self.worker_bootstraps_through_termination,
+        )
+        # the same layout as the worker buffer's rows: obs ⊕ goal, goal dims zeroed when hidden from the worker
+        hindsight = [
+            self.policy.worker_input_np(data.observations, data.goals),
+            data.actions,
+            self.policy.worker_input_np(data.next_observations, data.next_goals),
+            data.dones.reshape(-1, 1),
+            data.rewards.reshape(-1, 1),
+        ]
+        observations, actions, next_observations, dones, rewards = (
+            th.cat([tensor, th.as_tensor(array, dtype=tensor.dtype, device=tensor.device)])
+            for tensor, array in zip(regular[:5], hindsight)
+        )
+        discounts = regular.discounts
+        if discounts is not None:  # n-step worker buffer: a hindsight row is one step, discounted by gamma
+            discounts = th.cat(
+                [discounts, th.full((n_hindsight, 1), self.gamma, dtype=discounts.dtype, device=discounts.device)]
+            )
+        return ReplayBufferSamples(observations, actions, next_observations, dones, rewards, discounts)
+
     def _manager_gradient_step(self) -> dict[str, th.Tensor]:
         """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
         data = self.manager_buffer.sample(self.manager_batch_size)
@@ -774,10 +848,12 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._update_learning_rate(self._worker_optimizers())
         worker_logs = []
         for step in range(gradient_steps):
-            worker_logs.append(self._worker_gradient_step(self.replay_buffer.sample(batch_size), step))
+            worker_logs.append(self._worker_gradient_step(self._sample_worker_batch(batch_size), step))
             if self._core_sharing is not None:
                 self._core_sharing.poll()
         self._n_updates += gradient_steps
+        if self.worker_hindsight_fraction > 0:
+            self.logger.record("train/worker_hindsight_rows", self._n_hindsight_rows(batch_size))
 
         n_manager = self._new_manager_transitions if self.manager_gradient_steps < 0 else self.manager_gradient_steps
         self._new_manager_transitions = 0
