@@ -163,6 +163,22 @@ def summarise(rows: list[dict[str, Any]], threshold: float = 0.9) -> dict[str, A
     return summary
 
 
+def markdown_table(results: dict[str, Any]) -> str:
+    """One row per variant: final success (deterministic, stochastic; mean ± 95% CI), steps to 90%, wall time."""
+    lines = [
+        "| variant | seeds | steps | det. success | stoch. success | steps to 90% det. (per seed) | wall s / run |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, r in results.items():
+        reached = ", ".join("—" if v is None else f"{v / 1000:g}k" for v in r["steps_to_90_det"].values())
+        det, stoch = r["final_det_success"], r["final_stoch_success"]
+        lines.append(
+            f"| {name} | {len(r['seeds'])} | {r['final_timesteps']} | {det[0]:.2f} ± {det[1]:.2f} | "
+            f"{stoch[0]:.2f} ± {stoch[1]:.2f} | {reached} | {r['wall_s_per_run']:.0f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
     import matplotlib
 
@@ -233,6 +249,7 @@ def main() -> None:
         "results": summarise(rows),
     }
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
+    (args.out / "summary.md").write_text(markdown_table(summary["results"]))
     plot(rows, args.out / "curves.png", f"{args.env}, nets {args.net_arch}")
     print(json.dumps(summary["results"], indent=2))
 
