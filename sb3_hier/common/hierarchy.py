@@ -495,6 +495,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             n_envs=self.n_envs,
             device=self.device,
         )
+        if "manager_target_entropy" in self.policy_kwargs:  # a model saved before it became an algorithm argument
+            self.manager_target_entropy = self.policy_kwargs.pop("manager_target_entropy")
         self.policy = self.policy_class(  # type: ignore[assignment]
             self.observation_space,
             self.action_space,
