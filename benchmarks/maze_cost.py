@@ -1,0 +1,58 @@
+"""CPU time per env step of the manager schedules: SB3 SAC, HSAC with the seed's Table 1 schedule, HSAC defaults.
+
+One process, one torch thread, the three models timed one after the other in the same run (CPU clock of this
+process: robust to other jobs on the machine, unlike wall time). Each model first learns past its warm-up, then
+``--repeats`` × ``--steps`` more steps are timed; the median per step is printed with the ratio to SB3 SAC::
+
+    OMP_NUM_THREADS=1 python benchmarks/maze_cost.py --env sb3_hier/PointMass-v0 --net-arch 256 256
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="sb3_hier/PointMass-v0")
+    parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
+    parser.add_argument("--steps", type=int, default=300)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+
+    import torch as th
+    from stable_baselines3 import SAC
+
+    import sb3_hier  # noqa: F401
+    from sb3_hier import HierarchicalSAC
+
+    th.set_num_threads(1)
+    common = {"learning_starts": 200, "seed": 0, "policy_kwargs": {"net_arch": args.net_arch}}
+    table1 = {"manager_gradient_steps": -1, "manager_learning_rate": 1e-4}
+    makers = {
+        "sac": lambda: SAC("MlpPolicy", args.env, **common),
+        "hsac-table1-schedule": lambda: HierarchicalSAC("MlpPolicy", args.env, **common, **table1),
+        "hsac": lambda: HierarchicalSAC("MlpPolicy", args.env, **common),
+    }
+    result = {}
+    for name, make in makers.items():
+        model = make()
+        model.learn(300)
+        times = []
+        for _ in range(args.repeats):
+            start = time.process_time()
+            model.learn(args.steps, reset_num_timesteps=False)
+            times.append((time.process_time() - start) / args.steps * 1e3)
+        result[name] = statistics.median(times)
+    base = result["sac"]
+    per_step = {k: round(v, 2) for k, v in result.items()}
+    print(json.dumps({"env": args.env, "net_arch": args.net_arch, "ms_cpu_per_step": per_step}))
+    for name, ms in result.items():
+        print(f"{name:22s} {ms:7.2f} ms CPU / env step   {ms / base:5.2f}x SB3 SAC")
+
+
+if __name__ == "__main__":
+    main()
