@@ -45,7 +45,7 @@ def swept(tmp_path_factory):
 
 
 @pytest.mark.parametrize("algo", sorted(cfg.ALGOS))
-def test_zoo_configs_hold_table1(algo):
+def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
     for env_id in cfg.registered_env_ids():
         hp = cfg.load_config(algo, env_id)
         model_kwargs, run = cfg.resolve(algo, hp, action_dim=7)
@@ -55,10 +55,20 @@ def test_zoo_configs_hold_table1(algo):
         assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]}
         assert run["monitor_kwargs"] == {"info_keywords": ("is_success",)}
         if algo.startswith("h"):
-            assert model_kwargs["manager_learning_rate"] == 1e-4 and model_kwargs["manager_batch_size"] == 128
+            assert model_kwargs["manager_learning_rate"] == 3e-4 and model_kwargs["manager_batch_size"] == 128
             assert model_kwargs["manager_buffer_size"] == 200_000 and model_kwargs["manager_period"] == 10
-        if algo in ("hsac", "sac"):
+        if algo == "hsac":
             assert model_kwargs["ent_coef"] == 0.2
+            assert model_kwargs["manager_gradient_steps"] == 1 and model_kwargs["worker_bootstraps_through_termination"]
+        if algo == "sac":
+            assert model_kwargs["ent_coef"] == "auto"  # a competent baseline; Table 1's 0.2 is zoo_configs/table1/sac.yml
+        table1 = cfg.DEFAULT_CONFIG_DIR / "table1" / f"{algo}.yml"
+        if table1.exists():
+            seed_kwargs, _ = cfg.resolve(algo, cfg.load_config(algo, env_id, table1), action_dim=7)
+            if algo in ("hsac", "sac"):
+                assert seed_kwargs["ent_coef"] == 0.2
+            if algo.startswith("h"):
+                assert seed_kwargs["manager_learning_rate"] == 1e-4 and seed_kwargs["manager_gradient_steps"] == -1
         if algo == "ddpg":
             assert model_kwargs["action_noise"]._sigma.tolist() == [0.1] * 7
         if env_id.startswith("sb3_hier/Panda"):
@@ -140,7 +150,7 @@ def test_train_writes_the_run_folder(tmp_path, capsys):
     assert np.load(out / "evaluations.npz")["timesteps"].tolist() == [100, 200]
     resolved = yaml.safe_load((out / "config.yml").read_text())
     assert resolved["hyperparams"]["policy_kwargs"] == {"net_arch": [16, 16]}
-    assert resolved["hyperparams"]["manager_learning_rate"] == 1e-4  # from zoo_configs/hsac.yml
+    assert resolved["hyperparams"]["manager_learning_rate"] == 3e-4  # from zoo_configs/hsac.yml
     assert resolved["env_kwargs"] == {"horizon": 40} and resolved["seed"] == 3
     assert "--timesteps 200" in (out / "command.txt").read_text()
     run = json.loads((out / "run.json").read_text())

@@ -31,9 +31,9 @@ def zoo_run(tmp_path_factory):
 def test_zoo_train_uses_our_algorithm_and_config(zoo_run):
     logs, stdout = zoo_run
     run = logs / "hsac" / "sb3_hier-PointMassDense-v0_1"
-    assert "manager_learning_rate" in stdout  # Table 1 entries printed from zoo_configs/hsac.yml
+    assert "manager_learning_rate" in stdout  # the config entries printed from zoo_configs/hsac.yml
     model = HierarchicalSAC.load(run / "sb3_hier-PointMassDense-v0.zip")
-    assert model.num_timesteps == 300 and model.manager_learning_rate == 1e-4 and model.policy.net_arch == [16]
+    assert model.num_timesteps == 300 and model.manager_learning_rate == 3e-4 and model.policy.net_arch == [16]
     header = (run / "0.monitor.csv").read_text().splitlines()[1]
     assert header == "r,l,t,is_success"
     assert np.load(run / "evaluations.npz")["timesteps"].tolist() == [150, 300]

@@ -58,3 +58,22 @@ sb3_hier/PandaPickPlace-v0:
 
 sb3_hier/PandaStack-v0:
   <<: *panda
+
+sb3_hier/PointMaze_UMaze-v3: &robotics_maze      # gymnasium-robotics: Dict observations
+  <<: *default
+  policy: MultiInputPolicy
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+
+sb3_hier/PointMaze_UMazeDense-v3:
+  <<: *robotics_maze
+
+sb3_hier/PointMaze_Medium-v3:
+  <<: *robotics_maze
+
+sb3_hier/PointMaze_MediumDense-v3:
+  <<: *robotics_maze
+
+sb3_hier/AntMaze_UMaze-v5:
+  <<: *robotics_maze
+  n_timesteps: !!float 1e6
