@@ -15,6 +15,8 @@ from typing import NamedTuple
 import numpy as np
 import torch as th
 
+from sb3_hier.common.validation import check_int
+
 
 class ManagerSamples(NamedTuple):
     """A batch of manager transitions (torch tensors on the buffer's device).
@@ -64,9 +66,7 @@ class ManagerSegmentBuffer:
         n_envs: int = 1,
         device: th.device | str = "cpu",
     ) -> None:
-        if buffer_size < 1:
-            raise ValueError(f"manager_buffer_size={buffer_size}: must be >= 1")
-        self.buffer_size = int(buffer_size)
+        self.buffer_size = check_int("manager_buffer_size", buffer_size)
         self.obs_dim, self.goal_dim, self.action_dim = int(obs_dim), int(goal_dim), int(action_dim)
         self.segment_length = int(segment_length)
         self.n_envs = int(n_envs)

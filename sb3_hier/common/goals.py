@@ -23,6 +23,8 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 
+from sb3_hier.common.validation import check_box
+
 
 @dataclass(frozen=True)
 class GoalSpec:
@@ -99,12 +101,13 @@ def resolve_goal_config(
         (the caller infers them from data, see :func:`infer_goal_range`) instead of raising.
     :return: ``(dims, ranges)`` as int64 and float32 arrays of equal length (ranges ``None``: to be inferred).
     """
-    if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 1:
-        raise TypeError(
-            f"observation_space must be a 1-D gymnasium.spaces.Box, got {observation_space}. For a Dict observation "
-            "space pass its flat view, sb3_hier.common.spaces.FlatObservation(space).space (translate Dict goal_dims "
-            "with FlatObservation.resolve_goal_dims first), as the algorithms do."
-        )
+    check_box(
+        "observation_space",
+        observation_space,
+        hint=". For a Dict observation space pass its flat view, sb3_hier.common.spaces.FlatObservation(space).space "
+        "(translate Dict goal_dims with FlatObservation.resolve_goal_dims first), as the algorithms do.",
+    )
+    assert isinstance(observation_space, spaces.Box)
     obs_dim = int(observation_space.shape[0])
     spec: GoalSpec | None = None
     if isinstance(goal_dims, str) or isinstance(goal_range, str):

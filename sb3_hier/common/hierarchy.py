@@ -15,7 +15,6 @@ the worker's gradient step (:meth:`HierarchicalOffPolicyAlgorithm._worker_gradie
 from __future__ import annotations
 
 import io
-import math
 import pathlib
 from collections import deque
 from collections.abc import Callable
@@ -49,87 +48,10 @@ from sb3_hier.common.hindsight import hindsight_transitions, sample_hindsight_in
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
 from sb3_hier.common.spaces import FlatObservation
-from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
+from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, sac_update
+from sb3_hier.common.validation import check_hierarchy_arguments, check_policy_alias, check_spaces
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
-
-
-def _check_positive_int(name: str, value: Any, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name}={value!r}: must be an integer >= {minimum}")
-    if value < minimum:
-        raise ValueError(f"{name}={value}: must be an integer >= {minimum}")
-    return int(value)
-
-
-def _check_finite(name: str, value: Any, minimum: float | None = None, strict: bool = False) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as e:
-        raise TypeError(f"{name}={value!r}: must be a number") from e
-    if not math.isfinite(number):
-        raise ValueError(f"{name}={value!r}: must be finite")
-    if minimum is not None and (number <= minimum if strict else number < minimum):
-        raise ValueError(f"{name}={value!r}: must be {'>' if strict else '>='} {minimum}")
-    return number
-
-
-def _check_fraction(name: str, value: Any) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name}={value!r}: must be a float in [0, 1)")
-    if not 0.0 <= float(value) < 1.0:  # also refuses NaN
-        raise ValueError(f"{name}={value!r}: must be a float in [0, 1) (0: off; 1 would leave no real transition)")
-    return float(value)
-
-
-def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, algo: str) -> None:
-    """A hierarchical agent needs 1-D Box observations or a Dict of them (goal dims index the flat vector) and Box actions.
-
-    :param observation_space: the env's observation space.
-    :param action_space: the env's action space.
-    :param algo: the algorithm's name, for the message.
-    """
-    try:
-        FlatObservation(observation_space)
-    except TypeError as e:
-        raise TypeError(f"{algo}: {e}") from None
-    if not isinstance(action_space, spaces.Box):
-        raise TypeError(
-            f"{algo} needs a continuous gymnasium.spaces.Box action space (the worker is a tanh-Gaussian or "
-            f"deterministic actor), got {action_space}"
-        )
-
-
-def check_policy_alias(policy: Any, observation_space: spaces.Space, algo: str) -> None:
-    """Refuse ``"MlpPolicy"`` on a Dict observation space, as SB3 does, pointing to ``"MultiInputPolicy"``.
-
-    :param policy: the ``policy`` argument.
-    :param observation_space: the env's observation space.
-    :param algo: the algorithm's name, for the message.
-    """
-    if policy == "MlpPolicy" and isinstance(observation_space, spaces.Dict):
-        raise ValueError(
-            f"policy='MlpPolicy' with a Dict observation space ({list(observation_space.spaces)}): use "
-            f"{algo}('MultiInputPolicy', env, ...), as with SB3. It is the same policy; its networks see the Dict "
-            "entries concatenated in key order."
-        )
-
-
-def check_ent_coef(name: str, value: Any) -> None:
-    """Validate an entropy coefficient argument: a positive float, ``"auto"`` or ``"auto_<positive float>"``.
-
-    :param name: the argument's name (for the message).
-    :param value: its value.
-    """
-    if isinstance(value, str):
-        try:
-            init_value = parse_auto_ent_coef(value)
-        except ValueError:
-            raise ValueError(f"{name}={value!r}: expected a positive float, 'auto' or 'auto_<initial value>'") from None
-        if not init_value > 0:
-            raise ValueError(f"{name}={value!r}: the initial value must be > 0")
-    elif not _check_finite(name, value) > 0:
-        raise ValueError(f"{name}={value!r}: a fixed entropy coefficient must be > 0")
 
 
 class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
@@ -356,6 +278,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _validate_configuration(self) -> None:
         """Check every hierarchical argument once, at construction, with errors that name the argument."""
         check_spaces(self.observation_space, self.action_space, type(self).__name__)
+        check_hierarchy_arguments(self)
         flat = FlatObservation(self.observation_space)
         # Dict-only forms of goal_dims ("auto" -> achieved_goal, key names) become flat indices; the rest is checked
         # on the flat space, the one the networks and buffers use
@@ -365,7 +288,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.goal_dims, goal_range = resolve_goal_config(
             flat.space, goal_dims, self.goal_range, self.env, infer_missing_range=True
         )
-        self.manager_period = _check_positive_int("manager_period (the paper's c)", self.manager_period)
         #: True until the warm-up has measured the goal range (goal_range="auto" without a spec for these dims)
         self.goal_range_pending = goal_range is None
         if goal_range is None:
@@ -375,40 +297,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
                 print(f"goal_range='auto': warm-up extended from learning_starts={self.learning_starts} to {needed} steps")
             self.learning_starts = max(self.learning_starts, needed)
         self.goal_range = goal_range
-        self.manager_buffer_size = _check_positive_int("manager_buffer_size", self.manager_buffer_size)
-        self.manager_batch_size = _check_positive_int("manager_batch_size", self.manager_batch_size)
-        self.batch_size = _check_positive_int("batch_size", self.batch_size)
-        self.relabel_samples = _check_positive_int("relabel_samples", self.relabel_samples, minimum=0)
-        if isinstance(self.manager_gradient_steps, bool) or not isinstance(self.manager_gradient_steps, (int, np.integer)):
-            raise TypeError(
-                f"manager_gradient_steps={self.manager_gradient_steps!r}: must be an integer (-1 = one per transition)"
-            )
-        if self.manager_gradient_steps < -1:
-            raise ValueError(
-                f"manager_gradient_steps={self.manager_gradient_steps}: must be >= 0, or -1 for one per transition"
-            )
-        for name in ("gamma", "manager_gamma", "tau", "manager_tau"):
-            value = _check_finite(name, getattr(self, name), minimum=0.0)
-            if value > 1.0:
-                raise ValueError(f"{name}={value}: must lie in [0, 1]")
-        check_ent_coef("manager_ent_coef", self.manager_ent_coef)
-        self.manager_reward_scale = _check_finite("manager_reward_scale", self.manager_reward_scale)
-        self.intrinsic_reward_scale = _check_finite("intrinsic_reward_scale", self.intrinsic_reward_scale, minimum=0.0)
-        self.worker_env_reward_weight = _check_finite("worker_env_reward_weight", self.worker_env_reward_weight)
-        self.worker_hindsight_fraction = _check_fraction("worker_hindsight_fraction", self.worker_hindsight_fraction)
-        if self.relabel_threshold is not None:
-            self.relabel_threshold = _check_finite("relabel_threshold", self.relabel_threshold)
-        if self.subgoal_tolerance is not None:
-            self.subgoal_tolerance = _check_finite("subgoal_tolerance", self.subgoal_tolerance, minimum=0.0, strict=True)
-        if self.manager_ent_coef_learning_rate is not None:
-            self.manager_ent_coef_learning_rate = _check_finite(
-                "manager_ent_coef_learning_rate", self.manager_ent_coef_learning_rate, minimum=0.0, strict=True
-            )
-        for name in ("worker_bootstraps_through_termination", "replan_on_subgoal_reached", "hide_goal_dims_from_worker"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise TypeError(f"{name}={getattr(self, name)!r}: must be True or False")
-        if not (self.fused_updates is True or self.fused_updates is False or self.fused_updates == "auto"):
-            raise ValueError(f"fused_updates={self.fused_updates!r}: must be True, False or 'auto'")
         for name in (
             "goal_dims",
             "goal_range",

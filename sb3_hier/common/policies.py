@@ -24,6 +24,7 @@ from torch import nn
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient
+from sb3_hier.common.validation import check_spaces
 
 #: what ``predict`` returns as ``state``: (previous goal-dim obs, current relative goal, steps since the manager acted)
 HierarchyState = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -103,8 +104,8 @@ class HierarchicalPolicy(BasePolicy):
         replan_tolerance: float | None = None,
         fused_optimizers: bool = True,
     ) -> None:
-        assert isinstance(action_space, spaces.Box)
-        flat_observation = FlatObservation(observation_space)  # TypeError for unsupported spaces
+        check_spaces(observation_space, action_space, type(self).__name__)
+        flat_observation = FlatObservation(observation_space)
         super().__init__(observation_space, action_space, squash_output=True)
         #: the flat view of ``observation_space`` that both levels act on (the identity for a Box)
         self.flat_observation = flat_observation

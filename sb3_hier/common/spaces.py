@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from sb3_hier.common.validation import check_observation_space
+
 __all__ = ["FlatObservation"]
 
 #: the Dict entry ``goal_dims="auto"`` picks on a Dict space without a ``goal_spec`` (gymnasium's GoalEnv convention)
@@ -32,40 +34,21 @@ class FlatObservation:
 
     :param observation_space: the env's observation space.
     :raises TypeError: for any other space (naming the offending Dict entry), e.g. a nested Dict, a ``Discrete``
-        entry or an image.
+        entry or an image (:func:`~sb3_hier.common.validation.check_observation_space`).
     """
 
     def __init__(self, observation_space: spaces.Space) -> None:
+        check_observation_space(observation_space)
         self.observation_space = observation_space
         #: key -> (start, stop) of its entries in the flat vector; empty for a Box space
         self.layout: dict[Any, tuple[int, int]] = {}
         if isinstance(observation_space, spaces.Box):
-            if len(observation_space.shape) != 1:
-                raise TypeError(
-                    f"observation_space={observation_space}: a Box observation must be 1-D (goal_dims index its entries), "
-                    f"got shape {observation_space.shape}; flatten it first, e.g. gymnasium.wrappers.FlattenObservation"
-                )
             self.space: spaces.Box = observation_space
             return
-        if not isinstance(observation_space, spaces.Dict):
-            raise TypeError(
-                f"observation_space={observation_space}: a hierarchical agent needs a 1-D gymnasium.spaces.Box or a "
-                "gymnasium.spaces.Dict of 1-D Box entries"
-            )
-        if len(observation_space.spaces) == 0:
-            raise TypeError(f"observation_space={observation_space}: an empty Dict has nothing to observe")
+        assert isinstance(observation_space, spaces.Dict)
         lows, highs, start = [], [], 0
         for key, sub in observation_space.spaces.items():
-            if isinstance(sub, spaces.Dict):
-                raise TypeError(
-                    f"observation_space[{key!r}] is a nested Dict ({sub}): only a Dict of 1-D Box entries is supported; "
-                    "flatten the inner Dict into the outer one"
-                )
-            if not isinstance(sub, spaces.Box) or len(sub.shape) != 1:
-                raise TypeError(
-                    f"observation_space[{key!r}] = {sub}: every entry of a Dict observation space must be a 1-D "
-                    "gymnasium.spaces.Box (goal_dims index the concatenated entries)"
-                )
+            assert isinstance(sub, spaces.Box)
             size = int(sub.shape[0])
             self.layout[key] = (start, start + size)
             start += size

@@ -28,6 +28,8 @@ from stable_baselines3.sac.policies import SACPolicy
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
+from sb3_hier.common.validation import check_ent_coef
+
 
 class TransitionBatch(NamedTuple):
     """What one actor-critic update consumes: the fields of SB3's ``ReplayBufferSamples``, so those fit as they are."""
@@ -82,20 +84,6 @@ def copy_running_stats_(source: nn.Module, target: nn.Module) -> None:
             t.copy_(s)
 
 
-def parse_auto_ent_coef(ent_coef: str) -> float:
-    """Initial α of a learned entropy coefficient given as ``"auto"`` (1.0) or ``"auto_<initial value>"``.
-
-    :param ent_coef: the string.
-    """
-    head, _, tail = ent_coef.partition("_")
-    try:
-        if head != "auto":
-            raise ValueError
-        return float(tail) if tail else 1.0
-    except ValueError:
-        raise ValueError(f"ent_coef={ent_coef!r}: expected a positive float, 'auto' or 'auto_<initial value>'") from None
-
-
 class EntropyCoefficient(nn.Module):
     """SAC's entropy temperature α, fixed or learned (Haarnoja et al. 2018b), as a module so it is saved with the policy.
 
@@ -111,17 +99,13 @@ class EntropyCoefficient(nn.Module):
         self.fixed_ent_coef: th.Tensor
         self.target_entropy = float(target_entropy)
         self.optimizer: th.optim.Optimizer | None = None
-        if isinstance(ent_coef, str):
-            init_value = parse_auto_ent_coef(ent_coef)
-            if not init_value > 0:
-                raise ValueError(f"ent_coef={ent_coef!r}: the initial value must be > 0")
+        learned, init_value = check_ent_coef("ent_coef", ent_coef)
+        if learned:
             # log α is optimised, not α (softlearning#37), exactly as SB3 does
             self.log_ent_coef = nn.Parameter(th.log(th.ones(1) * init_value))
             self.optimizer = th.optim.Adam([self.log_ent_coef], lr=learning_rate)
         else:
-            if not float(ent_coef) > 0:
-                raise ValueError(f"ent_coef={ent_coef!r}: a fixed entropy coefficient must be > 0")
-            self.register_buffer("fixed_ent_coef", th.tensor(float(ent_coef)))
+            self.register_buffer("fixed_ent_coef", th.tensor(init_value))
 
     @property
     def learned(self) -> bool:

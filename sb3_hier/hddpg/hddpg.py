@@ -13,6 +13,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.updates import deterministic_update
+from sb3_hier.common.validation import check_float
 from sb3_hier.hddpg.policies import HierarchicalDDPGPolicy
 
 SelfHierarchicalDDPG = TypeVar("SelfHierarchicalDDPG", bound="HierarchicalDDPG")
@@ -61,8 +62,7 @@ class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
             **kwargs,
         )
         if init_model:
-            if not float(self.action_noise_std) > 0:
-                raise ValueError(f"action_noise_std={action_noise_std!r}: must be > 0")
+            check_float("action_noise_std", self.action_noise_std, minimum=0.0, strict=True)
             if self.action_noise is None:
                 n_actions = int(np.prod(self.action_space.shape))  # type: ignore[arg-type]
                 self.action_noise = NormalActionNoise(np.zeros(n_actions), self.action_noise_std * np.ones(n_actions))

@@ -11,8 +11,9 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from torch import nn
 
 from sb3_hier.common.fused_sac import fused_log_likelihood
-from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm, check_ent_coef
+from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 from sb3_hier.common.policies import HierarchicalPolicy
+from sb3_hier.common.validation import check_ent_coef, check_int
 from sb3_hier.hsac.policies import HierarchicalSACPolicy
 
 SelfHierarchicalSAC = TypeVar("SelfHierarchicalSAC", bound="HierarchicalSAC")
@@ -68,12 +69,7 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
     def _validate_configuration(self) -> None:
         super()._validate_configuration()
         check_ent_coef("ent_coef", self.ent_coef)
-        if (
-            isinstance(self.target_update_interval, bool)
-            or not isinstance(self.target_update_interval, int)
-            or (self.target_update_interval < 1)
-        ):
-            raise ValueError(f"target_update_interval={self.target_update_interval!r}: must be an integer >= 1")
+        self.target_update_interval = check_int("target_update_interval", self.target_update_interval)
 
     def _policy_constructor_kwargs(self) -> dict[str, Any]:
         return {
