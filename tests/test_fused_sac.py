@@ -209,7 +209,7 @@ def test_direct_adam_kernel_equals_optimizer_step(adam_kwargs):
             th.testing.assert_close(opt_direct.state[q][key], value, rtol=0, atol=0)
 
 
-def test_between_phases_is_called_often_and_changes_nothing():
+def test_poll_is_called_often_and_changes_nothing():
     (ref, ref_alpha), (fused, fused_alpha) = _pair(0.2)
     plain = copy.deepcopy(fused)
     plain_alpha = copy.deepcopy(fused_alpha)
@@ -223,11 +223,11 @@ def test_between_phases_is_called_often_and_changes_nothing():
 
     batch = _batch(ref)
     th.manual_seed(1)
-    fused_sac_update(fused, fused_alpha, batch, 0.99, 0.005, between_phases=count("fused"))
+    fused_sac_update(fused, fused_alpha, batch, 0.99, 0.005, poll=count("fused"))
     th.manual_seed(1)
     fused_sac_update(plain, plain_alpha, batch, 0.99, 0.005)
     th.manual_seed(1)
-    sac_update(ref, ref_alpha, batch, 0.99, 0.005, between_phases=count("reference"))
+    sac_update(ref, ref_alpha, batch, 0.99, 0.005, poll=count("reference"))
     # after every layer of every pass: actor over [s; s'], 2 target + 2 critic forwards and backwards, 2 actor-loss
     # forwards and backwards, the actor's backward — the overlap gets a poll at least every ~0.5 ms
     assert calls["fused"] >= 30 and calls["reference"] == 2
@@ -235,7 +235,7 @@ def test_between_phases_is_called_often_and_changes_nothing():
         th.testing.assert_close(q, p, rtol=0, atol=0)
 
 
-def test_log_likelihood_calls_between_chunks_once_per_chunk():
+def test_log_likelihood_polls_once_per_chunk():
     policy = _policy(obs_dim=4, act_dim=2)
     calls = []
     obs, actions = th.randn(3000, 4), th.rand(3000, 2) * 2 - 1

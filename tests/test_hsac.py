@@ -12,7 +12,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNorm
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
 from sb3_hier.common.goals import intrinsic_reward
-from sb3_hier.common.hierarchy import _answered_probe, _CoreSharing
+from sb3_hier.common.overlap import CoreSharing, answered_probe
 from sb3_hier.envs.point import PointMassEnv
 
 ALGOS = [HierarchicalSAC, HierarchicalDDPG]
@@ -413,14 +413,14 @@ def test_core_sharing_uses_one_thread_until_the_env_process_answers():
     answered = [False]
     th.set_num_threads(2)
     try:
-        sharing = _CoreSharing(lambda: answered[0])
+        sharing = CoreSharing(lambda: answered[0])
         assert th.get_num_threads() == 1  # the env process has the other core
         sharing.poll()
         assert th.get_num_threads() == 1  # still computing
         answered[0] = True
         sharing.poll()
         assert th.get_num_threads() == 2  # its answer is in the pipe: both cores back to the update
-        _CoreSharing(lambda: True)  # an env that answered before the round: nothing to share
+        CoreSharing(lambda: True)  # an env that answered before the round: nothing to share
         assert th.get_num_threads() == 2
     finally:
         th.set_num_threads(threads)
@@ -428,19 +428,19 @@ def test_core_sharing_uses_one_thread_until_the_env_process_answers():
 
 def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs, monkeypatch):
     seen = []
-    original_poll = _CoreSharing.poll
+    original_poll = CoreSharing.poll
 
     def spy(self):
         seen.append(th.get_num_threads())
         return original_poll(self)
 
-    monkeypatch.setattr(_CoreSharing, "poll", spy)
+    monkeypatch.setattr(CoreSharing, "poll", spy)
     threads = th.get_num_threads()
     th.set_num_threads(2)
     try:
         env = SubprocVecEnv([_dense_env])
         model = HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=True, **tiny_kwargs)
-        assert _answered_probe(model.get_env()) is not None
+        assert answered_probe(model.get_env()) is not None
         model.learn(120)
         assert th.get_num_threads() == 2  # every round gave its threads back
         env.close()
@@ -448,7 +448,7 @@ def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs,
         th.set_num_threads(threads)
     # polls happened inside rounds, between phases of each SAC step
     assert len(seen) > 2 * (120 - tiny_kwargs["learning_starts"])
-    assert _answered_probe(DummyVecEnv([_dense_env])) is None
+    assert answered_probe(DummyVecEnv([_dense_env])) is None
 
 
 def test_overlapped_round_trains_on_one_thread_until_the_env_answers(tiny_kwargs):

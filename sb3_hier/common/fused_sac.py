@@ -116,7 +116,7 @@ def _forward(layers: Layers, x: th.Tensor, relu_last: bool, poll: Callable[[], N
     :param layers: the Linear layers.
     :param x: the input batch.
     :param relu_last: whether the last layer is followed by a ReLU.
-    :param poll: called after every layer (see ``between_phases`` of :func:`fused_sac_update`).
+    :param poll: called after every layer (see :func:`fused_sac_update`).
     """
     acts = [x]
     for i, layer in enumerate(layers):
@@ -336,7 +336,7 @@ def fused_sac_update(
     gamma: float | th.Tensor,
     tau: float,
     update_target: bool = True,
-    between_phases: Callable[[], None] | None = None,
+    poll: Callable[[], None] | None = None,
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step, numerically :func:`~sb3_hier.common.updates.sac_update`, with hand-derived gradients.
 
@@ -347,15 +347,15 @@ def fused_sac_update(
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step.
-    :param between_phases: called after every layer of every forward and backward pass (every ~0.5 ms at 256×256 on
-        one thread; ``sac_update`` calls it only twice): ``overlap_updates_with_env`` polls the env process there. It
-        must not touch the networks.
+    :param poll: called after every layer of every forward and backward pass (every ~0.5 ms at 256×256 on one thread;
+        ``sac_update`` calls it only twice): ``overlap_updates_with_env`` polls the env process there
+        (:meth:`sb3_hier.common.overlap.CoreSharing.poll`). It must not touch the networks.
     :return: the same detached logs as ``sac_update``.
     """
     actor, critic = policy.actor, policy.critic
     obs = batch.observations
     n = obs.shape[0]
-    poll = between_phases if between_phases is not None else _no_op
+    poll = poll if poll is not None else _no_op
     current, following = slice(0, n), slice(n, 2 * n)
     with th.no_grad():
         # One actor pass over s and s' (the same weights serve both in SB3's step); ε is drawn for s first, as SB3 does
@@ -407,7 +407,7 @@ _LOG_LIKELIHOOD_CHUNK = 1280
 
 
 def fused_log_likelihood(
-    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, between_chunks: Callable[[], None] | None = None
+    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, poll: Callable[[], None] | None = None
 ) -> th.Tensor:
     """log π(a | s) of given scaled actions, numerically SB3's ``SquashedDiagGaussianDistribution.log_prob``.
 
@@ -417,7 +417,7 @@ def fused_log_likelihood(
     :param policy: a ``SACPolicy`` accepted by :func:`fused_sac_supported`.
     :param observations: ``(N, obs_dim)``.
     :param actions: scaled actions in [-1, 1], ``(N, act_dim)``.
-    :param between_chunks: called after each chunk of rows (the overlap's env poll, as in :func:`fused_sac_update`).
+    :param poll: called after each chunk of rows (the overlap's env poll, as in :func:`fused_sac_update`).
     :return: ``(N,)`` log-likelihoods.
     """
     if len(observations) > _LOG_LIKELIHOOD_CHUNK:
@@ -426,8 +426,8 @@ def fused_log_likelihood(
         out = []
         for obs_chunk, actions_chunk in chunks:
             out.append(fused_log_likelihood(policy, obs_chunk, actions_chunk))
-            if between_chunks is not None:
-                between_chunks()
+            if poll is not None:
+                poll()
         return th.cat(out)
     with th.no_grad():
         heads = _ActorForward(policy, observations).out

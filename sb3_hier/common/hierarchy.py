@@ -17,7 +17,6 @@ from __future__ import annotations
 import io
 import pathlib
 from collections import deque
-from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -31,7 +30,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
@@ -45,6 +44,7 @@ from sb3_hier.common.goals import (
     resolve_goal_config,
 )
 from sb3_hier.common.hindsight import hindsight_transitions, sample_hindsight_indices
+from sb3_hier.common.overlap import CoreSharing, EnvAnswered, OverlappedTrainingVecEnv
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
 from sb3_hier.common.spaces import FlatObservation
@@ -401,7 +401,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
         self._warmup_actions = np.zeros((self.n_envs, *self.action_space.shape), dtype=np.float32)
         self._fused_levels = self._resolve_fused_updates()
-        self._core_sharing: _CoreSharing | None = None
+        self._core_sharing: CoreSharing | None = None
         self._new_manager_transitions = 0
         self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
@@ -435,8 +435,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
         policy = self._sac_levels()[level]
         update = fused_sac_update if level in self._fused_levels else sac_update
-        between_phases = self._core_sharing.poll if self._core_sharing is not None else None
-        return update(policy, ent_coef, batch, gamma, tau, update_target, between_phases)  # type: ignore[arg-type]
+        poll = self._core_sharing.poll if self._core_sharing is not None else None
+        return update(policy, ent_coef, batch, gamma, tau, update_target, poll)  # type: ignore[arg-type]
 
     def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
@@ -701,13 +701,13 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         if self.overlap_updates_with_env:
-            # Deferred: _OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
+            # Deferred: OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
             previous = self._pending_training[0] if self._pending_training else 0
             self._pending_training = (previous + gradient_steps, batch_size)
             return
         self._train(gradient_steps, batch_size)
 
-    def run_pending_training(self, env_answered: Callable[[], bool] | None = None) -> None:
+    def run_pending_training(self, env_answered: EnvAnswered | None = None) -> None:
         """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps).
 
         :param env_answered: tells whether the env process has sent its step back. When given (``SubprocVecEnv``),
@@ -717,7 +717,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             return
         gradient_steps, batch_size = self._pending_training
         self._pending_training = None
-        self._core_sharing = _CoreSharing(env_answered) if env_answered is not None else None
+        self._core_sharing = CoreSharing(env_answered) if env_answered is not None else None
         try:
             self._train(gradient_steps, batch_size)
         finally:
@@ -728,7 +728,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
         if self.overlap_updates_with_env:
-            env = _OverlappedTrainingVecEnv(env, self)
+            env = OverlappedTrainingVecEnv(env, self.run_pending_training)
         return super().collect_rollouts(env, *args, **kwargs)
 
     def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
@@ -883,61 +883,3 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
         self.run_pending_training()  # the last deferred round, so learn() does exactly the updates SB3 would
         return self
-
-
-class _OverlappedTrainingVecEnv(VecEnvWrapper):
-    """Runs the model's deferred gradient steps between ``step_async`` and ``step_wait`` of the wrapped vec env.
-
-    SB3's ``collect_rollouts`` calls ``env.step(actions)`` = ``step_async`` + ``step_wait``; with a
-    ``SubprocVecEnv`` the env then computes in its own process while this one does the updates.
-    """
-
-    def __init__(self, venv: VecEnv, model: HierarchicalOffPolicyAlgorithm) -> None:
-        super().__init__(venv)
-        self._model = model
-
-    def reset(self):  # type: ignore[override]
-        return self.venv.reset()
-
-    def step_wait(self):  # type: ignore[override]
-        self._model.run_pending_training(_answered_probe(self.venv))
-        return self.venv.step_wait()
-
-
-def _answered_probe(venv: VecEnv) -> Callable[[], bool] | None:
-    """A no-wait "has every env process answered?" check for a (wrapped) ``SubprocVecEnv``, else ``None``."""
-    while isinstance(venv, VecEnvWrapper):
-        venv = venv.venv
-    if not isinstance(venv, SubprocVecEnv):
-        return None  # an in-process env computes inside step_wait: there is no second process to share cores with
-    remotes = venv.remotes
-    return lambda: all(remote.poll() for remote in remotes)
-
-
-class _CoreSharing:
-    """Torch threads during an overlapped round: one while the env process computes, all once it has answered.
-
-    With 2 cores, 2 torch threads plus the env process oversubscribe them and every matmul waits for its slowest
-    thread (measured: worker update 20 → 32 ms, Lift OSC); one thread leaves the env its core but idles the second
-    core once the env is done. Polling the pipes between update phases takes the second core back then.
-
-    :param env_answered: the probe from :func:`_answered_probe`.
-    """
-
-    def __init__(self, env_answered: Callable[[], bool]) -> None:
-        self._env_answered = env_answered
-        self._threads = th.get_num_threads()
-        self._sharing = self._threads > 1 and not env_answered()
-        if self._sharing:
-            th.set_num_threads(1)
-
-    def poll(self) -> None:
-        """Take all threads back if the env process has answered (free when it has not: a pipe poll)."""
-        if self._sharing and self._env_answered():
-            self.release()
-
-    def release(self) -> None:
-        """Restore the thread count of before the round."""
-        if self._sharing:
-            th.set_num_threads(self._threads)
-            self._sharing = False

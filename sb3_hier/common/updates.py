@@ -171,7 +171,7 @@ def sac_update(
     gamma: float | th.Tensor,
     tau: float,
     update_target: bool = True,
-    between_phases: Callable[[], None] | None = None,
+    poll: Callable[[], None] | None = None,
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step (critic, actor, α and target) on ``batch`` — SB3's ``SAC.train`` loop body.
 
@@ -183,8 +183,8 @@ def sac_update(
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step (``target_update_interval``);
         batch-norm running statistics are copied into it then, as SB3 does.
-    :param between_phases: called after the TD target and after the critic step (``overlap_updates_with_env`` uses
-        it to hand the update both cores as soon as the env process has answered); it must not touch the networks.
+    :param poll: called after the TD target and after the critic step (``overlap_updates_with_env`` polls the env
+        process there, :meth:`sb3_hier.common.overlap.CoreSharing.poll`); it must not touch the networks.
     :return: detached losses and α of this step (``critic_loss``, ``actor_loss``, ``ent_coef``, ``ent_coef_loss``).
     """
     actor, critic, critic_target = policy.actor, policy.critic, policy.critic_target
@@ -202,8 +202,8 @@ def sac_update(
         # soft state value V(s') = min_j Q_j(s', a') − α log π(a'|s')
         next_q = next_q - alpha * next_log_prob.reshape(-1, 1)
         target_q = batch.rewards + (1 - batch.dones) * td_discount(batch, gamma) * next_q
-    if between_phases is not None:
-        between_phases()
+    if poll is not None:
+        poll()
 
     current_q = critic(batch.observations, batch.actions)
     critic_loss = 0.5 * sum(F.mse_loss(q, target_q) for q in current_q)
@@ -211,8 +211,8 @@ def sac_update(
     critic.optimizer.zero_grad()
     critic_loss.backward()
     critic.optimizer.step()
-    if between_phases is not None:
-        between_phases()
+    if poll is not None:
+        poll()
 
     # Actor loss E[α log π(a|s) − min_j Q_j(s, a)] with the just-updated critic, as SB3 does
     with frozen(critic):
