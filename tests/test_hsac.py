@@ -451,6 +451,29 @@ def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs,
     assert answered_probe(DummyVecEnv([_dense_env])) is None
 
 
+def test_overlap_costs_no_extra_pipe_round_trip_per_env_step(tiny_kwargs):
+    # Each env step is one ("step", action) message per env process. Wrapping the env anew at every collect_rollouts
+    # call asked each process for its render_mode too (VecEnv.__init__): two round trips per step instead of one.
+    env = SubprocVecEnv([_dense_env, _dense_env])
+    sent: list[str] = []
+    for remote in env.remotes:
+        original_send = remote.send
+        remote.send = lambda data, send=original_send: (sent.append(data[0]), send(data))[1]
+    try:
+        model = HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=True, **tiny_kwargs)
+        del sent[:]  # construction asks the processes for spaces and attributes
+        n_steps = 60
+        model.learn(n_steps * env.num_envs)
+        assert sent.count("step") == n_steps * env.num_envs
+        # the rest: the reset at the start of learn() and the one wrapper's render_mode query, whatever n_steps
+        others = [command for command in sent if command != "step"]
+        assert len(others) <= 2 * env.num_envs, others
+        model.learn(n_steps * env.num_envs, reset_num_timesteps=False)  # a second learn() reuses the wrapper
+        assert sent.count("get_attr") <= env.num_envs
+    finally:
+        env.close()
+
+
 def test_overlapped_round_trains_on_one_thread_until_the_env_answers(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", _dense_env(), overlap_updates_with_env=True, **tiny_kwargs)
     model.learn(tiny_kwargs["learning_starts"] + 20)  # buffers filled, a round deferred

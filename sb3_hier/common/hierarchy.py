@@ -402,6 +402,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._warmup_actions = np.zeros((self.n_envs, *self.action_space.shape), dtype=np.float32)
         self._fused_levels = self._resolve_fused_updates()
         self._core_sharing: CoreSharing | None = None
+        self._overlapped_env: OverlappedTrainingVecEnv | None = None
         self._new_manager_transitions = 0
         self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
@@ -483,6 +484,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
         super().set_env(env, force_reset)
+        self._overlapped_env = None  # wraps the previous env
         if force_reset:
             self._reset_training_goals()
 
@@ -728,7 +730,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
         if self.overlap_updates_with_env:
-            env = OverlappedTrainingVecEnv(env, self.run_pending_training)
+            # One wrapper per env, not per call: building one asks every env process for its render_mode
+            if self._overlapped_env is None or self._overlapped_env.venv is not env:
+                self._overlapped_env = OverlappedTrainingVecEnv(env, self.run_pending_training)
+            env = self._overlapped_env
         return super().collect_rollouts(env, *args, **kwargs)
 
     def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
@@ -812,6 +817,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_pending_training",
             "_fused_levels",
             "_core_sharing",
+            "_overlapped_env",
             "_warmup_actions",
             "_flat_obs",
         ]

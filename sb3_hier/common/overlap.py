@@ -37,6 +37,9 @@ def answered_probe(venv: VecEnv) -> EnvAnswered | None:
 class OverlappedTrainingVecEnv(VecEnvWrapper):
     """Runs the deferred gradient steps between ``step_async`` and ``step_wait`` of the wrapped vec env.
 
+    The algorithm builds one per training env and keeps it across ``collect_rollouts`` calls: constructing a
+    ``VecEnvWrapper`` asks every env process for its ``render_mode`` (one pipe round trip each).
+
     :param venv: the training env.
     :param run_pending_training: runs the deferred round, given the env's :func:`answered_probe` (or ``None``).
     """
