@@ -77,6 +77,34 @@ def test_replan_when_the_subgoal_is_reached_in_training_and_predict(tiny_kwargs)
     assert policy.replan_tolerance == pytest.approx(0.3)
 
 
+@pytest.mark.parametrize("manager_period, replan", [(50, True), (2, True), (4, False)])
+def test_training_and_predict_share_the_managers_clock(tiny_kwargs, manager_period, replan):
+    """With the same (stubbed) manager and worker, training's segments and predict's goal changes coincide."""
+    kwargs = {**tiny_kwargs, "manager_period": manager_period, "learning_starts": 0, "gradient_steps": 0}
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=7), replan_on_subgoal_reached=replan, subgoal_tolerance=0.3, **kwargs)
+    # goal +0.9 in x, 0.25 per step: the sub-goal is within 0.3 after 3 steps; episodes terminate after 7 steps
+    model.policy.manager_goal = lambda obs, deterministic=False: th.full((len(obs), 1), 0.9)
+    model.policy.worker_action = lambda obs, goal, deterministic=False: th.full((len(obs), 1), 0.25)
+    model.learn(21)
+    training = model.manager_buffer.segment_lengths[: model.manager_buffer.size()].tolist()
+
+    env = LineEnv(length=7)
+    obs, _ = env.reset()
+    state, episode_start, steps = None, np.array([True]), []
+    for _ in range(21):
+        action, state = model.predict(obs[None], state, episode_start)
+        steps.append(int(state.steps_since_decision[0]))
+        obs, _, terminated, truncated, _ = env.step(action[0])
+        episode_start = np.array([terminated or truncated])
+        if terminated or truncated:
+            obs, _ = env.reset()
+    # a segment ends where the next step starts a new goal (steps since the decision back to 1), or at the end
+    ends = [i for i in range(1, len(steps)) if steps[i] == 1] + [len(steps)]
+    acting = [steps[end - 1] for end in ends]
+    expected = {(50, True): [3, 3, 1] * 3, (2, True): [2, 2, 2, 1] * 3, (4, False): [4, 3] * 3}
+    assert training == acting == expected[manager_period, replan]
+
+
 def test_without_replanning_segments_are_c_steps(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **{**tiny_kwargs, "manager_period": 5})
     model.learn(100)

@@ -34,6 +34,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
+from sb3_hier.common.clock import manager_decision_due
 from sb3_hier.common.fused_sac import fused_sac_unsupported_reason, fused_sac_update
 from sb3_hier.common.goals import (
     default_subgoal_tolerance,
@@ -577,9 +578,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         lengths = self.manager_buffer.record_step(obs, buffer_action, self.manager_reward_scale * np.asarray(reward))
         tolerance = float(self.subgoal_tolerance or 0.0)
         distance_left = np.linalg.norm(next_goals, axis=1)
-        segment_over = dones | (lengths >= self.manager_period)
-        if self.replan_on_subgoal_reached:
-            segment_over |= distance_left <= tolerance
+        replan_tolerance = tolerance if self.replan_on_subgoal_reached else None
+        segment_over = manager_decision_due(lengths, dones, next_goals, self.manager_period, replan_tolerance)
         for i in np.flatnonzero(segment_over):
             truncated = bool(dones[i]) and bool(infos[i].get("TimeLimit.truncated", False))
             terminated = bool(dones[i]) and not truncated

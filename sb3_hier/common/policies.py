@@ -6,12 +6,12 @@ Owning both levels in one module keeps SB3's machinery working unchanged: ``poli
 Acting carries the hierarchy's memory in ``state``, the way ``RecurrentPPO`` carries LSTM states, so
 ``evaluate_policy`` and ``EvalCallback`` work and never touch the training-time goals held by the algorithm::
 
-    state = (previous goal-dim observation, current relative goal, steps since the manager acted)
+    state = HierarchyState(previous_goal_obs, goal, steps_since_decision)
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
@@ -21,13 +21,26 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
+from sb3_hier.common.clock import manager_decision_due
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient
 from sb3_hier.common.validation import check_spaces
 
-#: what ``predict`` returns as ``state``: (previous goal-dim obs, current relative goal, steps since the manager acted)
-HierarchyState = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+class HierarchyState(NamedTuple):
+    """What :meth:`HierarchicalPolicy.predict` returns as ``state`` and takes back, one row per env.
+
+    A tuple, so it unpacks and indexes as the plain 3-tuple it replaces (``state[2]`` is ``steps_since_decision``);
+    ``predict`` accepts a plain tuple of the same three arrays too.
+    """
+
+    #: the goal dims of the observation the last action was chosen for, ``(n_envs, goal_dim)``
+    previous_goal_obs: np.ndarray
+    #: the current relative sub-goal g (the change still asked for from there), ``(n_envs, goal_dim)``
+    goal: np.ndarray
+    #: env steps taken under the current goal, ``(n_envs,)`` (``manager_period`` or more: the manager acts next)
+    steps_since_decision: np.ndarray
 
 
 def worker_observation_space(observation_space: spaces.Box, goal_dim: int) -> spaces.Box:
@@ -267,7 +280,7 @@ class HierarchicalPolicy(BasePolicy):
     # ------------------------------------------------------------------ acting with explicit state
     def initial_state(self, n_envs: int) -> HierarchyState:
         """A state meaning "the manager acts at the next step" for ``n_envs`` envs."""
-        return (
+        return HierarchyState(
             np.zeros((n_envs, self.goal_dim), dtype=np.float32),
             np.zeros((n_envs, self.goal_dim), dtype=np.float32),
             np.full(n_envs, self.manager_period, dtype=np.int64),
@@ -321,16 +334,12 @@ class HierarchicalPolicy(BasePolicy):
         prev_goal_obs, goal, steps = self.initial_state(n_envs) if state is None else (np.copy(s) for s in state)
         if goal.shape != (n_envs, self.goal_dim):
             raise ValueError(f"state holds goals of shape {goal.shape}, expected ({n_envs}, {self.goal_dim})")
-        new_goal = steps >= self.manager_period
-        if episode_start is not None:
-            new_goal |= np.asarray(episode_start, dtype=bool).reshape(n_envs)
+        episode_over = np.zeros(n_envs, dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
         # between manager decisions: g_{t+1} = s_t + g_t − s_{t+1} (on the goal dims)
         current = obs_np[:, self.goal_dims]
-        follow = ~new_goal
-        if follow.any():
-            goal[follow] = goal_transition(prev_goal_obs[follow], goal[follow], current[follow], np.arange(self.goal_dim))
-            if self.replan_tolerance is not None:  # the same early re-planning rule as in training
-                new_goal |= follow & (np.linalg.norm(goal, axis=1) <= self.replan_tolerance)
+        goal = goal_transition(prev_goal_obs, goal, current, np.arange(self.goal_dim))
+        # the same clock as in training: episode start, every manager_period steps, or the sub-goal reached
+        new_goal = manager_decision_due(steps, episode_over.reshape(n_envs), goal, self.manager_period, self.replan_tolerance)
         with th.no_grad():
             if new_goal.any():
                 manager_det = deterministic if manager_deterministic is None else manager_deterministic
@@ -338,7 +347,7 @@ class HierarchicalPolicy(BasePolicy):
                 steps[new_goal] = 0
             scaled = self.worker_action(obs_tensor, th.as_tensor(goal, device=self.device), deterministic)
         actions = self.unscale_action(scaled.cpu().numpy().reshape((-1, *self.action_space.shape)))  # type: ignore[misc]
-        new_state: HierarchyState = (current.astype(np.float32), goal.astype(np.float32), steps + 1)
+        new_state = HierarchyState(current.astype(np.float32), goal.astype(np.float32), steps + 1)
         if not vectorized:
             actions = actions.squeeze(axis=0)
         return actions, new_state
