@@ -181,10 +181,13 @@ def test_subproc_vec_env_with_independent_manager_clocks(algo, tiny_kwargs):
     # two envs whose episodes have different lengths, so segments end at different times
     env = SubprocVecEnv([lambda: _dense_env(horizon=17), lambda: _dense_env(horizon=23)])
     model = algo("MlpPolicy", env, **tiny_kwargs)
-    model.learn(200)
     mb = model.manager_buffer
+    ended_envs = []  # row p of the manager buffer is the p-th segment ended
+    end_segment = mb.end_segment
+    mb.end_segment = lambda env_idx, *args, **kwargs: (ended_envs.append(env_idx), end_segment(env_idx, *args, **kwargs))[1]
+    model.learn(200)
     rows = np.arange(mb.size())
-    lengths = {e: mb.segment_lengths[rows[mb.env_indices[rows] == e]].tolist() for e in (0, 1)}
+    lengths = {e: mb.segment_lengths[rows[np.array(ended_envs) == e]].tolist() for e in (0, 1)}
     # env 0: 3 × 5 + 2 per episode, env 1: 4 × 5 + 3
     assert lengths[0][:4] == [5, 5, 5, 2]
     assert lengths[1][:5] == [5, 5, 5, 5, 3]

@@ -85,7 +85,6 @@ class ManagerSegmentBuffer:
         self.segment_observations = np.zeros((n, c, obs_dim), dtype=np.float32)
         self.segment_actions = np.zeros((n, c, action_dim), dtype=np.float32)
         self.segment_lengths = np.zeros(n, dtype=np.int64)
-        self.env_indices = np.zeros(n, dtype=np.int64)
         self.reset_pending()
 
     # ------------------------------------------------------------------ pending segments (one per env)
@@ -161,7 +160,6 @@ class ManagerSegmentBuffer:
         self.segment_observations[p, :k] = self._pending_obs[env_idx, :k]
         self.segment_actions[p, :k] = self._pending_actions[env_idx, :k]
         self.segment_lengths[p] = k
-        self.env_indices[p] = env_idx
         self._pending_active[env_idx] = False
         self._pending_length[env_idx] = 0
         self.pos = (self.pos + 1) % self.buffer_size

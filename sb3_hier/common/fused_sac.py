@@ -102,14 +102,6 @@ def fused_sac_unsupported_reason(policy: nn.Module) -> str | None:
     return None
 
 
-def fused_sac_supported(policy: nn.Module) -> bool:
-    """Whether :func:`fused_sac_update` can run ``policy``.
-
-    :param policy: the level's policy.
-    """
-    return fused_sac_unsupported_reason(policy) is None
-
-
 def _forward(layers: Layers, x: th.Tensor, relu_last: bool, poll: Callable[[], None] = _no_op) -> list[th.Tensor]:
     """Inputs of every layer followed by the output: ``[x, h_1, …, out]`` (hidden ones after their ReLU).
 
@@ -340,7 +332,7 @@ def fused_sac_update(
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step, numerically :func:`~sb3_hier.common.updates.sac_update`, with hand-derived gradients.
 
-    :param policy: an SB3 ``SACPolicy`` accepted by :func:`fused_sac_supported`.
+    :param policy: an SB3 ``SACPolicy`` that :func:`fused_sac_unsupported_reason` accepts.
     :param ent_coef: its entropy coefficient.
     :param batch: a ``TransitionBatch`` or SB3 ``ReplayBufferSamples`` (actions scaled to [-1, 1]); its
         ``discounts``, when set (n-step buffers), replace ``gamma``, as in ``sac_update``.
@@ -414,7 +406,7 @@ def fused_log_likelihood(
     Used by the off-policy correction on (batch × candidates × c) rows at once, where SB3's distribution objects
     (``Normal`` construction and validation, two separate single-column head products) cost as much as the trunk.
 
-    :param policy: a ``SACPolicy`` accepted by :func:`fused_sac_supported`.
+    :param policy: a ``SACPolicy`` that :func:`fused_sac_unsupported_reason` accepts.
     :param observations: ``(N, obs_dim)``.
     :param actions: scaled actions in [-1, 1], ``(N, act_dim)``.
     :param poll: called after each chunk of rows (the overlap's env poll, as in :func:`fused_sac_update`).

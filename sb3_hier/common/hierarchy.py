@@ -461,8 +461,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         n_envs = self.n_envs
         self._goals = np.zeros((n_envs, len(self.goal_dims)), dtype=np.float32)
         self._needs_goal = np.ones(n_envs, dtype=bool)
-        if getattr(self, "manager_buffer", None) is not None:
-            self.manager_buffer.reset_pending(n_envs)
+        self.manager_buffer.reset_pending(n_envs)
 
     def _setup_learn(
         self,
