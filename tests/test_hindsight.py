@@ -218,7 +218,7 @@ def test_fraction_zero_is_the_plain_batch_with_the_same_random_draws(kwargs, mon
     plain = model.replay_buffer.sample(16)
     after_plain = np.random.randint(2**31)
     np.random.seed(1)
-    monkeypatch.setattr("sb3_hier.common.hierarchy.sample_hindsight_indices", None)  # never reached
+    monkeypatch.setattr("sb3_hier.common.hindsight.sample_hindsight_indices", None)  # never reached
     batch = model._sample_worker_batch(16)
     assert np.random.randint(2**31) == after_plain
     for x, y in zip(plain[:5], batch[:5]):

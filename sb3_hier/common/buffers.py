@@ -181,6 +181,18 @@ class ManagerSegmentBuffer:
         """Number of stored manager transitions."""
         return self.buffer_size if self.full else self.pos
 
+    def segment_changes(self, dims: np.ndarray) -> np.ndarray:
+        """How far the goal dims moved over each stored segment, s_{t+k}[dims] − s_t[dims], for the segments that ran
+        the full c steps (all of them when none did: episodes shorter than c).
+
+        :param dims: goal dims into the observation.
+        :return: ``(n_segments, len(dims))``.
+        """
+        rows = np.arange(self.size())
+        full = rows[self.segment_lengths[rows] == self.segment_length]
+        rows = full if len(full) > 0 else rows
+        return self.next_observations[rows][:, dims] - self.observations[rows][:, dims]
+
     def sample(self, batch_size: int) -> ManagerSamples:
         """Sample ``batch_size`` manager transitions uniformly (with replacement), as one index gather per array.
 

@@ -102,6 +102,28 @@ def fused_sac_unsupported_reason(policy: nn.Module) -> str | None:
     return None
 
 
+def fused_levels(levels: dict[str, nn.Module], fused_updates: bool | str) -> frozenset[str]:
+    """Which SAC levels take :func:`fused_sac_update` under the algorithm's ``fused_updates`` setting.
+
+    :param levels: the SAC-trained levels by name (``"manager"``, and ``"worker"`` for a SAC worker).
+    :param fused_updates: ``"auto"`` (every level :func:`fused_sac_unsupported_reason` accepts), ``True`` (all of
+        them, else ``ValueError`` naming the level and why) or ``False`` (none: autograd everywhere).
+    """
+    if fused_updates is False:
+        return frozenset()
+    fused = set()
+    for name, level in levels.items():
+        reason = fused_sac_unsupported_reason(level)
+        if reason is None:
+            fused.add(name)
+        elif fused_updates is True:
+            raise ValueError(
+                f"fused_updates=True, but the {name}'s policy cannot use the closed-form update: {reason}. "
+                "Use fused_updates='auto' (autograd for that level) or False."
+            )
+    return frozenset(fused)
+
+
 def _forward(layers: Layers, x: th.Tensor, relu_last: bool, poll: Callable[[], None] = _no_op) -> list[th.Tensor]:
     """Inputs of every layer followed by the output: ``[x, h_1, …, out]`` (hidden ones after their ReLU).
 

@@ -35,7 +35,7 @@ from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
 from sb3_hier.common.clock import manager_decision_due
-from sb3_hier.common.fused_sac import fused_sac_unsupported_reason, fused_sac_update
+from sb3_hier.common.fused_sac import fused_levels, fused_sac_update
 from sb3_hier.common.goals import (
     default_subgoal_tolerance,
     find_goal_spec,
@@ -44,7 +44,7 @@ from sb3_hier.common.goals import (
     intrinsic_reward,
     resolve_goal_config,
 )
-from sb3_hier.common.hindsight import hindsight_transitions, sample_hindsight_indices
+from sb3_hier.common.hindsight import append_hindsight_rows, hindsight_row_count
 from sb3_hier.common.overlap import CoreSharing, EnvAnswered, OverlappedTrainingVecEnv
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
@@ -334,14 +334,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def _set_inferred_goal_range(self) -> None:
         """Measure the goal range from the warm-up segments (``goal_range="auto"`` without a spec) and apply it."""
-        n = self.manager_buffer.size()
-        if n == 0:
+        if self.manager_buffer.size() == 0:
             raise RuntimeError("goal_range='auto': no complete warm-up segment to infer the goal range from")
-        rows = np.arange(n)
-        full = rows[self.manager_buffer.segment_lengths[:n] == self.manager_period]
-        rows = full if len(full) > 0 else rows  # episodes shorter than c: use what there is
-        dims = self._goal_dims_np
-        changes = self.manager_buffer.next_observations[rows][:, dims] - self.manager_buffer.observations[rows][:, dims]
+        changes = self.manager_buffer.segment_changes(self._goal_dims_np)
         ranges = infer_goal_range(changes)
         self.goal_range = ranges
         self._goal_range_np = ranges.copy()
@@ -352,7 +347,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.goal_range_pending = False
         self.logger.record("train/goal_range_mean", float(np.mean(ranges)))
         if self.verbose >= 1:
-            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(rows)} warm-up segments")
+            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(changes)} warm-up segments")
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -401,7 +396,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if self.subgoal_tolerance is None:
             self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
         self._warmup_actions = np.zeros((self.n_envs, *self.action_space.shape), dtype=np.float32)
-        self._fused_levels = self._resolve_fused_updates()
+        self._fused_levels = fused_levels(self._sac_levels(), self.fused_updates)
         self._core_sharing: CoreSharing | None = None
         self._overlapped_env: OverlappedTrainingVecEnv | None = None
         self._new_manager_transitions = 0
@@ -414,22 +409,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _sac_levels(self) -> dict[str, nn.Module]:
         """The levels trained by SAC, by name (the manager always; subclasses add a SAC worker)."""
         return {"manager": self.policy.manager}
-
-    def _resolve_fused_updates(self) -> frozenset[str]:
-        """Names of the SAC levels whose updates run :func:`~sb3_hier.common.fused_sac.fused_sac_update`."""
-        if self.fused_updates is False:
-            return frozenset()
-        fused = set()
-        for name, level in self._sac_levels().items():
-            reason = fused_sac_unsupported_reason(level)
-            if reason is None:
-                fused.add(name)
-            elif self.fused_updates is True:
-                raise ValueError(
-                    f"fused_updates=True, but the {name}'s policy cannot use the closed-form update: {reason}. "
-                    "Use fused_updates='auto' (autograd for that level) or False."
-                )
-        return frozenset(fused)
 
     def _sac_step(
         self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True
@@ -618,13 +597,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         raise NotImplementedError
 
     def _n_hindsight_rows(self, batch_size: int) -> int:
-        """Hindsight rows in a worker minibatch: none until the manager buffer holds a segment, and never all of it.
-
-        :param batch_size: rows in the minibatch.
-        """
-        if self.worker_hindsight_fraction <= 0 or self.manager_buffer.size() == 0:
-            return 0
-        return min(round(self.worker_hindsight_fraction * batch_size), batch_size - 1)
+        """Hindsight rows in a worker minibatch of ``batch_size`` (:func:`~sb3_hier.common.hindsight.hindsight_row_count`)."""
+        return hindsight_row_count(self.worker_hindsight_fraction, batch_size, self.manager_buffer.size())
 
     def _sample_worker_batch(self, batch_size: int) -> ReplayBufferSamples:
         """A worker minibatch: ``batch_size`` rows of the worker buffer, of which ``worker_hindsight_fraction`` are
@@ -635,41 +609,16 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         n_hindsight = self._n_hindsight_rows(batch_size)
         if n_hindsight == 0:
             return self.replay_buffer.sample(batch_size)  # the plain algorithm's batch, with the same random draws
-        regular = self.replay_buffer.sample(batch_size - n_hindsight)
-        buffer = self.manager_buffer
-        rows, steps, achieved = sample_hindsight_indices(buffer.segment_lengths, buffer.size(), n_hindsight)
-        data = hindsight_transitions(
-            buffer.segment_observations,
-            buffer.segment_actions,
-            buffer.next_observations,
-            buffer.segment_lengths,
-            buffer.dones,
-            buffer.timeouts,
-            rows,
-            steps,
-            achieved,
+        return append_hindsight_rows(
+            self.replay_buffer.sample(batch_size - n_hindsight),
+            self.manager_buffer,
+            n_hindsight,
+            self.policy.worker_input_np,
             self._goal_dims_np,
             reward_scale=self.intrinsic_reward_scale,
             cut_at_termination=not self.worker_bootstraps_through_termination,
+            gamma=self.gamma,
         )
-        # the same layout as the worker buffer's rows: obs ⊕ goal, goal dims zeroed when hidden from the worker
-        hindsight = [
-            self.policy.worker_input_np(data.observations, data.goals),
-            data.actions,
-            self.policy.worker_input_np(data.next_observations, data.next_goals),
-            data.dones.reshape(-1, 1),
-            data.rewards.reshape(-1, 1),
-        ]
-        observations, actions, next_observations, dones, rewards = (
-            th.cat([tensor, th.as_tensor(array, dtype=tensor.dtype, device=tensor.device)])
-            for tensor, array in zip(regular[:5], hindsight)
-        )
-        discounts = regular.discounts
-        if discounts is not None:  # n-step worker buffer: a hindsight row is one step, discounted by gamma
-            discounts = th.cat(
-                [discounts, th.full((n_hindsight, 1), self.gamma, dtype=discounts.dtype, device=discounts.device)]
-            )
-        return ReplayBufferSamples(observations, actions, next_observations, dones, rewards, discounts)
 
     def _manager_gradient_step(self) -> dict[str, th.Tensor]:
         """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""

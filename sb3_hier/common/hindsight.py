@@ -15,6 +15,8 @@ rows are paid by the same equation.
 
 :func:`sample_hindsight_indices` draws (row, i, j); :func:`hindsight_transitions` turns them into transitions. Both
 work on the manager buffer's numpy arrays (:class:`~sb3_hier.common.buffers.ManagerSegmentBuffer`).
+:func:`hindsight_row_count` says how many rows of a worker minibatch are hindsight ones, and
+:func:`append_hindsight_rows` builds them and appends them to the rows sampled from the worker buffer.
 """
 
 from __future__ import annotations
@@ -23,7 +25,10 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+import torch as th
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
+from sb3_hier.common.buffers import ManagerSegmentBuffer
 from sb3_hier.common.goals import goal_transition, intrinsic_reward
 
 
@@ -143,3 +148,71 @@ def hindsight_transitions(
         rewards.astype(np.float32),
         done.astype(np.float32),
     )
+
+
+def hindsight_row_count(fraction: float, batch_size: int, n_stored: int) -> int:
+    """Hindsight rows in a worker minibatch: none until the manager buffer holds a segment, and never all of it.
+
+    :param fraction: the algorithm's ``worker_hindsight_fraction``.
+    :param batch_size: rows in the minibatch.
+    :param n_stored: segments in the manager buffer.
+    """
+    if fraction <= 0 or n_stored == 0:
+        return 0
+    return min(round(fraction * batch_size), batch_size - 1)
+
+
+def append_hindsight_rows(
+    regular: ReplayBufferSamples,
+    buffer: ManagerSegmentBuffer,
+    n_rows: int,
+    worker_input: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    dims: np.ndarray,
+    reward_scale: float,
+    cut_at_termination: bool,
+    gamma: float,
+) -> ReplayBufferSamples:
+    """The worker minibatch ``regular`` (sampled from the worker buffer) followed by ``n_rows`` hindsight rows drawn
+    from ``buffer``'s segments, in the worker buffer's layout.
+
+    :param regular: rows sampled from the worker buffer.
+    :param buffer: the manager buffer (at least one stored segment).
+    :param n_rows: hindsight rows to draw (:func:`hindsight_row_count`).
+    :param worker_input: what the worker sees of (obs, goal), as its buffer stores it (``HierarchicalPolicy.worker_input_np``:
+        obs ⊕ goal, goal dims zeroed when hidden from the worker).
+    :param dims: goal dims into the observation.
+    :param reward_scale: the algorithm's ``intrinsic_reward_scale``.
+    :param cut_at_termination: see :func:`hindsight_transitions`.
+    :param gamma: the worker's discount: a hindsight row is one step, so with an n-step worker buffer (``discounts``
+        set) its discount is γ.
+    """
+    rows, steps, achieved = sample_hindsight_indices(buffer.segment_lengths, buffer.size(), n_rows)
+    data = hindsight_transitions(
+        buffer.segment_observations,
+        buffer.segment_actions,
+        buffer.next_observations,
+        buffer.segment_lengths,
+        buffer.dones,
+        buffer.timeouts,
+        rows,
+        steps,
+        achieved,
+        dims,
+        reward_scale=reward_scale,
+        cut_at_termination=cut_at_termination,
+    )
+    hindsight = [
+        worker_input(data.observations, data.goals),
+        data.actions,
+        worker_input(data.next_observations, data.next_goals),
+        data.dones.reshape(-1, 1),
+        data.rewards.reshape(-1, 1),
+    ]
+    observations, actions, next_observations, dones, rewards = (
+        th.cat([tensor, th.as_tensor(array, dtype=tensor.dtype, device=tensor.device)])
+        for tensor, array in zip(regular[:5], hindsight)
+    )
+    discounts = regular.discounts
+    if discounts is not None:
+        discounts = th.cat([discounts, th.full((n_rows, 1), gamma, dtype=discounts.dtype, device=discounts.device)])
+    return ReplayBufferSamples(observations, actions, next_observations, dones, rewards, discounts)
