@@ -1,4 +1,4 @@
-"""What both hierarchical algorithms share: per-env manager clocks, rollouts, the training schedule, save/load.
+"""What both hierarchical algorithms share: setup, the rollout hooks, the training schedule of both levels, save/load.
 
 The data path (seed paper §3, HIRO §3)::
 
@@ -10,6 +10,13 @@ The data path (seed paper §3, HIRO §3)::
 SB3's own ``collect_rollouts``/``learn`` loop drives everything: only ``_sample_action`` (pick goals, then worker
 actions) and ``_store_transition`` (goal transition, intrinsic reward, segments) are hierarchical. Subclasses supply
 the worker's gradient step (:meth:`HierarchicalOffPolicyAlgorithm._worker_gradient_step`).
+
+The pieces it puts together live in their own modules: the argument checks (:mod:`~sb3_hier.common.validation`),
+when the manager acts, shared with ``predict`` (:mod:`~sb3_hier.common.clock`), the goal space and its equations
+(:mod:`~sb3_hier.common.goals`), the manager's buffer (:mod:`~sb3_hier.common.buffers`), the off-policy correction
+(:mod:`~sb3_hier.common.relabel`), worker hindsight (:mod:`~sb3_hier.common.hindsight`), the gradient steps
+(:mod:`~sb3_hier.common.updates`, :mod:`~sb3_hier.common.fused_sac`) and the optional overlap of env steps and
+updates (:mod:`~sb3_hier.common.overlap`).
 """
 
 from __future__ import annotations
@@ -145,7 +152,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
         distribution objects. Same numbers to float32 rounding, ~20% less time per update (``benchmarks/sac_step.py``).
         ``"auto"`` (default) uses it for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError``
-        otherwise); ``False`` keeps the autograd reference everywhere.
+        otherwise); ``False`` keeps the autograd reference everywhere. Not the policy's ``fused_optimizers``
+        (``policy_kwargs``), which picks torch's fused Adam kernel for the optimizer step of either path: the two
+        switches are independent (the names stay as they are, so that saved models and configs keep loading).
     :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
     :param replay_buffer_kwargs: its extra kwargs.
     :param optimize_memory_usage: SB3's memory-efficient worker buffer.
@@ -275,7 +284,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self._validate_configuration()
             self._setup_model()
 
-    # ------------------------------------------------------------------ configuration
+    # ------------------------------------------------------------------ configuration and setup
     def _validate_configuration(self) -> None:
         """Check every hierarchical argument once, at construction, with errors that name the argument."""
         check_spaces(self.observation_space, self.action_space, type(self).__name__)
@@ -331,23 +340,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if self.subgoal_tolerance is not None and not getattr(self, "_subgoal_tolerance_is_default", False):
             return float(self.subgoal_tolerance)
         return default_subgoal_tolerance(np.asarray(self.goal_range, dtype=np.float32))
-
-    def _set_inferred_goal_range(self) -> None:
-        """Measure the goal range from the warm-up segments (``goal_range="auto"`` without a spec) and apply it."""
-        if self.manager_buffer.size() == 0:
-            raise RuntimeError("goal_range='auto': no complete warm-up segment to infer the goal range from")
-        changes = self.manager_buffer.segment_changes(self._goal_dims_np)
-        ranges = infer_goal_range(changes)
-        self.goal_range = ranges
-        self._goal_range_np = ranges.copy()
-        self.policy.set_goal_range(ranges)
-        if self._subgoal_tolerance_is_default:
-            self.subgoal_tolerance = default_subgoal_tolerance(ranges)
-        self.policy.replan_tolerance = self._replan_tolerance()
-        self.goal_range_pending = False
-        self.logger.record("train/goal_range_mean", float(np.mean(ranges)))
-        if self.verbose >= 1:
-            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(changes)} warm-up segments")
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -410,23 +402,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         """The levels trained by SAC, by name (the manager always; subclasses add a SAC worker)."""
         return {"manager": self.policy.manager}
 
-    def _sac_step(
-        self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True
-    ) -> dict[str, th.Tensor]:
-        """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
-        policy = self._sac_levels()[level]
-        update = fused_sac_update if level in self._fused_levels else sac_update
-        poll = self._core_sharing.poll if self._core_sharing is not None else None
-        return update(policy, ent_coef, batch, gamma, tau, update_target, poll)  # type: ignore[arg-type]
-
-    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
-        """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
-
-        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
-        :param actions: recorded scaled actions, ``(N, act_dim)``.
-        """
-        return self.policy.worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
-
+    # ------------------------------------------------------------------ training-time goals, seeding and the env
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed everything SB3 seeds, plus the warm-up goal sampler (which SB3 knows nothing of).
 
@@ -467,7 +443,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if force_reset:
             self._reset_training_goals()
 
-    # ------------------------------------------------------------------ acting during training
     def current_subgoals(self) -> dict[str, np.ndarray]:
         """The training-time sub-goal of every env (for visualisation while learning).
 
@@ -478,6 +453,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         last_obs = self._flat_obs.flatten(self._last_obs)
         return {"relative": self._goals.copy(), "target": last_obs[:, self._goal_dims_np] + self._goals}
 
+    # ------------------------------------------------------------------ rollout hooks (SB3 calls them at every env step)
     def _sample_action(
         self,
         learning_starts: int,
@@ -573,7 +549,68 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._goals = next_goals.astype(np.float32)
         self._last_obs = new_obs  # type: ignore[assignment]
 
-    # ------------------------------------------------------------------ training
+    # ------------------------------------------------------------------ training: the schedule of both levels
+    def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        if self.overlap_updates_with_env:
+            # Deferred: OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
+            previous = self._pending_training[0] if self._pending_training else 0
+            self._pending_training = (previous + gradient_steps, batch_size)
+            return
+        self._train(gradient_steps, batch_size)
+
+    def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        if self.goal_range_pending:
+            self._set_inferred_goal_range()
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self._worker_optimizers())
+        worker_logs = []
+        for step in range(gradient_steps):
+            worker_logs.append(self._worker_gradient_step(self._sample_worker_batch(batch_size), step))
+            if self._core_sharing is not None:
+                self._core_sharing.poll()
+        self._n_updates += gradient_steps
+        if self.worker_hindsight_fraction > 0:
+            self.logger.record("train/worker_hindsight_rows", self._n_hindsight_rows(batch_size))
+
+        n_manager = self._new_manager_transitions if self.manager_gradient_steps < 0 else self.manager_gradient_steps
+        self._new_manager_transitions = 0
+        manager_logs: list[dict[str, th.Tensor]] = []
+        if n_manager > 0 and self.manager_buffer.size() > 0:
+            manager_lr = self.manager_lr_schedule(self._current_progress_remaining)
+            for optimizer in self._manager_optimizers():
+                update_learning_rate(optimizer, manager_lr)
+            manager_logs = [self._manager_gradient_step() for _ in range(n_manager)]
+            self._n_manager_updates += n_manager
+            self.logger.record("train/manager_learning_rate", manager_lr)
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/manager_n_updates", self._n_manager_updates, exclude="tensorboard")
+        for key, value in mean_logs(worker_logs).items():
+            self.logger.record(f"train/worker_{key}", value)
+        if manager_logs:
+            averaged = mean_logs(manager_logs)
+            if "relabel_rate" in averaged:
+                self._relabel_rate_buffer.append(averaged.pop("relabel_rate"))
+            for key, value in averaged.items():
+                self.logger.record(f"train/manager_{key}", value)
+
+    def _set_inferred_goal_range(self) -> None:
+        """Measure the goal range from the warm-up segments (``goal_range="auto"`` without a spec) and apply it."""
+        if self.manager_buffer.size() == 0:
+            raise RuntimeError("goal_range='auto': no complete warm-up segment to infer the goal range from")
+        changes = self.manager_buffer.segment_changes(self._goal_dims_np)
+        ranges = infer_goal_range(changes)
+        self.goal_range = ranges
+        self._goal_range_np = ranges.copy()
+        self.policy.set_goal_range(ranges)
+        if self._subgoal_tolerance_is_default:
+            self.subgoal_tolerance = default_subgoal_tolerance(ranges)
+        self.policy.replan_tolerance = self._replan_tolerance()
+        self.goal_range_pending = False
+        self.logger.record("train/goal_range_mean", float(np.mean(ranges)))
+        if self.verbose >= 1:
+            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(changes)} warm-up segments")
+
     def _worker_optimizers(self) -> list[th.optim.Optimizer]:
         worker = self.policy.worker
         optimizers = [worker.actor.optimizer, worker.critic.optimizer]
@@ -588,6 +625,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             optimizers.append(self.policy.manager_ent_coef.optimizer)
         return optimizers
 
+    # ------------------------------------------------------------------ training: one gradient step of each level
     def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
         """One gradient step of the worker on a replay batch (SAC or DDPG, per subclass).
 
@@ -649,13 +687,31 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         logs.update(self._sac_step("manager", self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
         return logs
 
-    def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
+
+        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
+        :param actions: recorded scaled actions, ``(N, act_dim)``.
+        """
+        return self.policy.worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
+
+    def _sac_step(
+        self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True
+    ) -> dict[str, th.Tensor]:
+        """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
+        policy = self._sac_levels()[level]
+        update = fused_sac_update if level in self._fused_levels else sac_update
+        poll = self._core_sharing.poll if self._core_sharing is not None else None
+        return update(policy, ent_coef, batch, gamma, tau, update_target, poll)  # type: ignore[arg-type]
+
+    # ------------------------------------------------------------------ overlap_updates_with_env (common/overlap.py)
+    def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
         if self.overlap_updates_with_env:
-            # Deferred: OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
-            previous = self._pending_training[0] if self._pending_training else 0
-            self._pending_training = (previous + gradient_steps, batch_size)
-            return
-        self._train(gradient_steps, batch_size)
+            # One wrapper per env, not per call: building one asks every env process for its render_mode
+            if self._overlapped_env is None or self._overlapped_env.venv is not env:
+                self._overlapped_env = OverlappedTrainingVecEnv(env, self.run_pending_training)
+            env = self._overlapped_env
+        return super().collect_rollouts(env, *args, **kwargs)
 
     def run_pending_training(self, env_answered: EnvAnswered | None = None) -> None:
         """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps).
@@ -676,50 +732,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self._core_sharing = None
         self.policy.set_training_mode(False)  # back to acting mode for the next action selection
 
-    def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
-        if self.overlap_updates_with_env:
-            # One wrapper per env, not per call: building one asks every env process for its render_mode
-            if self._overlapped_env is None or self._overlapped_env.venv is not env:
-                self._overlapped_env = OverlappedTrainingVecEnv(env, self.run_pending_training)
-            env = self._overlapped_env
-        return super().collect_rollouts(env, *args, **kwargs)
-
-    def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
-        if self.goal_range_pending:
-            self._set_inferred_goal_range()
-        self.policy.set_training_mode(True)
-        self._update_learning_rate(self._worker_optimizers())
-        worker_logs = []
-        for step in range(gradient_steps):
-            worker_logs.append(self._worker_gradient_step(self._sample_worker_batch(batch_size), step))
-            if self._core_sharing is not None:
-                self._core_sharing.poll()
-        self._n_updates += gradient_steps
-        if self.worker_hindsight_fraction > 0:
-            self.logger.record("train/worker_hindsight_rows", self._n_hindsight_rows(batch_size))
-
-        n_manager = self._new_manager_transitions if self.manager_gradient_steps < 0 else self.manager_gradient_steps
-        self._new_manager_transitions = 0
-        manager_logs: list[dict[str, th.Tensor]] = []
-        if n_manager > 0 and self.manager_buffer.size() > 0:
-            manager_lr = self.manager_lr_schedule(self._current_progress_remaining)
-            for optimizer in self._manager_optimizers():
-                update_learning_rate(optimizer, manager_lr)
-            manager_logs = [self._manager_gradient_step() for _ in range(n_manager)]
-            self._n_manager_updates += n_manager
-            self.logger.record("train/manager_learning_rate", manager_lr)
-
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/manager_n_updates", self._n_manager_updates, exclude="tensorboard")
-        for key, value in mean_logs(worker_logs).items():
-            self.logger.record(f"train/worker_{key}", value)
-        if manager_logs:
-            averaged = mean_logs(manager_logs)
-            if "relabel_rate" in averaged:
-                self._relabel_rate_buffer.append(averaged.pop("relabel_rate"))
-            for key, value in averaged.items():
-                self.logger.record(f"train/manager_{key}", value)
-
+    # ------------------------------------------------------------------ logs and evaluation-time acting
     def dump_logs(self) -> None:
         if self._subgoal_reached_buffer:
             self.logger.record("rollout/subgoal_reached", safe_mean(list(self._subgoal_reached_buffer)))
@@ -729,7 +742,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self.logger.record("rollout/relabel_rate", safe_mean(list(self._relabel_rate_buffer)))
         super().dump_logs()
 
-    # ------------------------------------------------------------------ evaluation-time acting
     def predict(  # type: ignore[override]
         self,
         observation: np.ndarray | dict[str, np.ndarray],

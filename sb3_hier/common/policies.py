@@ -84,7 +84,9 @@ class HierarchicalPolicy(BasePolicy):
     :param replan_tolerance: the manager also acts when the worker is within this distance of its sub-goal
         (``None``: only every ``manager_period`` steps and at episode start).
     :param fused_optimizers: use torch's fused Adam kernel (same update rule as SB3's default Adam, one kernel for all
-        parameters); ignored where ``optimizer_kwargs`` is given in ``manager_kwargs``/``worker_kwargs``.
+        parameters); ignored where ``optimizer_kwargs`` is given in ``manager_kwargs``/``worker_kwargs``. Not the
+        algorithm's ``fused_updates``, which computes the SAC gradients in closed form instead of with autograd: the
+        two switches are independent (the names stay as they are, so that saved models and configs keep loading).
     """
 
     worker_policy_class: type[BasePolicy] = SACPolicy
