@@ -12,7 +12,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNorm
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
 from sb3_hier.common.goals import intrinsic_reward
-from sb3_hier.common.hierarchy import _answered_probe, _CoreSharing
+from sb3_hier.common.overlap import CoreSharing, answered_probe
 from sb3_hier.envs.point import PointMassEnv
 
 ALGOS = [HierarchicalSAC, HierarchicalDDPG]
@@ -181,10 +181,13 @@ def test_subproc_vec_env_with_independent_manager_clocks(algo, tiny_kwargs):
     # two envs whose episodes have different lengths, so segments end at different times
     env = SubprocVecEnv([lambda: _dense_env(horizon=17), lambda: _dense_env(horizon=23)])
     model = algo("MlpPolicy", env, **tiny_kwargs)
-    model.learn(200)
     mb = model.manager_buffer
+    ended_envs = []  # row p of the manager buffer is the p-th segment ended
+    end_segment = mb.end_segment
+    mb.end_segment = lambda env_idx, *args, **kwargs: (ended_envs.append(env_idx), end_segment(env_idx, *args, **kwargs))[1]
+    model.learn(200)
     rows = np.arange(mb.size())
-    lengths = {e: mb.segment_lengths[rows[mb.env_indices[rows] == e]].tolist() for e in (0, 1)}
+    lengths = {e: mb.segment_lengths[rows[np.array(ended_envs) == e]].tolist() for e in (0, 1)}
     # env 0: 3 × 5 + 2 per episode, env 1: 4 × 5 + 3
     assert lengths[0][:4] == [5, 5, 5, 2]
     assert lengths[1][:5] == [5, 5, 5, 5, 3]
@@ -413,14 +416,14 @@ def test_core_sharing_uses_one_thread_until_the_env_process_answers():
     answered = [False]
     th.set_num_threads(2)
     try:
-        sharing = _CoreSharing(lambda: answered[0])
+        sharing = CoreSharing(lambda: answered[0])
         assert th.get_num_threads() == 1  # the env process has the other core
         sharing.poll()
         assert th.get_num_threads() == 1  # still computing
         answered[0] = True
         sharing.poll()
         assert th.get_num_threads() == 2  # its answer is in the pipe: both cores back to the update
-        _CoreSharing(lambda: True)  # an env that answered before the round: nothing to share
+        CoreSharing(lambda: True)  # an env that answered before the round: nothing to share
         assert th.get_num_threads() == 2
     finally:
         th.set_num_threads(threads)
@@ -428,19 +431,19 @@ def test_core_sharing_uses_one_thread_until_the_env_process_answers():
 
 def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs, monkeypatch):
     seen = []
-    original_poll = _CoreSharing.poll
+    original_poll = CoreSharing.poll
 
     def spy(self):
         seen.append(th.get_num_threads())
         return original_poll(self)
 
-    monkeypatch.setattr(_CoreSharing, "poll", spy)
+    monkeypatch.setattr(CoreSharing, "poll", spy)
     threads = th.get_num_threads()
     th.set_num_threads(2)
     try:
         env = SubprocVecEnv([_dense_env])
         model = HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=True, **tiny_kwargs)
-        assert _answered_probe(model.get_env()) is not None
+        assert answered_probe(model.get_env()) is not None
         model.learn(120)
         assert th.get_num_threads() == 2  # every round gave its threads back
         env.close()
@@ -448,7 +451,30 @@ def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs,
         th.set_num_threads(threads)
     # polls happened inside rounds, between phases of each SAC step
     assert len(seen) > 2 * (120 - tiny_kwargs["learning_starts"])
-    assert _answered_probe(DummyVecEnv([_dense_env])) is None
+    assert answered_probe(DummyVecEnv([_dense_env])) is None
+
+
+def test_overlap_costs_no_extra_pipe_round_trip_per_env_step(tiny_kwargs):
+    # Each env step is one ("step", action) message per env process. Wrapping the env anew at every collect_rollouts
+    # call asked each process for its render_mode too (VecEnv.__init__): two round trips per step instead of one.
+    env = SubprocVecEnv([_dense_env, _dense_env])
+    sent: list[str] = []
+    for remote in env.remotes:
+        original_send = remote.send
+        remote.send = lambda data, send=original_send: (sent.append(data[0]), send(data))[1]
+    try:
+        model = HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=True, **tiny_kwargs)
+        del sent[:]  # construction asks the processes for spaces and attributes
+        n_steps = 60
+        model.learn(n_steps * env.num_envs)
+        assert sent.count("step") == n_steps * env.num_envs
+        # the rest: the reset at the start of learn() and the one wrapper's render_mode query, whatever n_steps
+        others = [command for command in sent if command != "step"]
+        assert len(others) <= 2 * env.num_envs, others
+        model.learn(n_steps * env.num_envs, reset_num_timesteps=False)  # a second learn() reuses the wrapper
+        assert sent.count("get_attr") <= env.num_envs
+    finally:
+        env.close()
 
 
 def test_overlapped_round_trains_on_one_thread_until_the_env_answers(tiny_kwargs):

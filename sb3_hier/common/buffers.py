@@ -15,6 +15,8 @@ from typing import NamedTuple
 import numpy as np
 import torch as th
 
+from sb3_hier.common.validation import check_int
+
 
 class ManagerSamples(NamedTuple):
     """A batch of manager transitions (torch tensors on the buffer's device).
@@ -64,9 +66,7 @@ class ManagerSegmentBuffer:
         n_envs: int = 1,
         device: th.device | str = "cpu",
     ) -> None:
-        if buffer_size < 1:
-            raise ValueError(f"manager_buffer_size={buffer_size}: must be >= 1")
-        self.buffer_size = int(buffer_size)
+        self.buffer_size = check_int("manager_buffer_size", buffer_size)
         self.obs_dim, self.goal_dim, self.action_dim = int(obs_dim), int(goal_dim), int(action_dim)
         self.segment_length = int(segment_length)
         self.n_envs = int(n_envs)
@@ -85,7 +85,6 @@ class ManagerSegmentBuffer:
         self.segment_observations = np.zeros((n, c, obs_dim), dtype=np.float32)
         self.segment_actions = np.zeros((n, c, action_dim), dtype=np.float32)
         self.segment_lengths = np.zeros(n, dtype=np.int64)
-        self.env_indices = np.zeros(n, dtype=np.int64)
         self.reset_pending()
 
     # ------------------------------------------------------------------ pending segments (one per env)
@@ -161,7 +160,6 @@ class ManagerSegmentBuffer:
         self.segment_observations[p, :k] = self._pending_obs[env_idx, :k]
         self.segment_actions[p, :k] = self._pending_actions[env_idx, :k]
         self.segment_lengths[p] = k
-        self.env_indices[p] = env_idx
         self._pending_active[env_idx] = False
         self._pending_length[env_idx] = 0
         self.pos = (self.pos + 1) % self.buffer_size
@@ -182,6 +180,18 @@ class ManagerSegmentBuffer:
     def size(self) -> int:
         """Number of stored manager transitions."""
         return self.buffer_size if self.full else self.pos
+
+    def segment_changes(self, dims: np.ndarray) -> np.ndarray:
+        """How far the goal dims moved over each stored segment, s_{t+k}[dims] − s_t[dims], for the segments that ran
+        the full c steps (all of them when none did: episodes shorter than c).
+
+        :param dims: goal dims into the observation.
+        :return: ``(n_segments, len(dims))``.
+        """
+        rows = np.arange(self.size())
+        full = rows[self.segment_lengths[rows] == self.segment_length]
+        rows = full if len(full) > 0 else rows
+        return self.next_observations[rows][:, dims] - self.observations[rows][:, dims]
 
     def sample(self, batch_size: int) -> ManagerSamples:
         """Sample ``batch_size`` manager transitions uniformly (with replacement), as one index gather per array.

@@ -102,12 +102,26 @@ def fused_sac_unsupported_reason(policy: nn.Module) -> str | None:
     return None
 
 
-def fused_sac_supported(policy: nn.Module) -> bool:
-    """Whether :func:`fused_sac_update` can run ``policy``.
+def fused_levels(levels: dict[str, nn.Module], fused_updates: bool | str) -> frozenset[str]:
+    """Which SAC levels take :func:`fused_sac_update` under the algorithm's ``fused_updates`` setting.
 
-    :param policy: the level's policy.
+    :param levels: the SAC-trained levels by name (``"manager"``, and ``"worker"`` for a SAC worker).
+    :param fused_updates: ``"auto"`` (every level :func:`fused_sac_unsupported_reason` accepts), ``True`` (all of
+        them, else ``ValueError`` naming the level and why) or ``False`` (none: autograd everywhere).
     """
-    return fused_sac_unsupported_reason(policy) is None
+    if fused_updates is False:
+        return frozenset()
+    fused = set()
+    for name, level in levels.items():
+        reason = fused_sac_unsupported_reason(level)
+        if reason is None:
+            fused.add(name)
+        elif fused_updates is True:
+            raise ValueError(
+                f"fused_updates=True, but the {name}'s policy cannot use the closed-form update: {reason}. "
+                "Use fused_updates='auto' (autograd for that level) or False."
+            )
+    return frozenset(fused)
 
 
 def _forward(layers: Layers, x: th.Tensor, relu_last: bool, poll: Callable[[], None] = _no_op) -> list[th.Tensor]:
@@ -116,7 +130,7 @@ def _forward(layers: Layers, x: th.Tensor, relu_last: bool, poll: Callable[[], N
     :param layers: the Linear layers.
     :param x: the input batch.
     :param relu_last: whether the last layer is followed by a ReLU.
-    :param poll: called after every layer (see ``between_phases`` of :func:`fused_sac_update`).
+    :param poll: called after every layer (see :func:`fused_sac_update`).
     """
     acts = [x]
     for i, layer in enumerate(layers):
@@ -336,26 +350,26 @@ def fused_sac_update(
     gamma: float | th.Tensor,
     tau: float,
     update_target: bool = True,
-    between_phases: Callable[[], None] | None = None,
+    poll: Callable[[], None] | None = None,
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step, numerically :func:`~sb3_hier.common.updates.sac_update`, with hand-derived gradients.
 
-    :param policy: an SB3 ``SACPolicy`` accepted by :func:`fused_sac_supported`.
+    :param policy: an SB3 ``SACPolicy`` that :func:`fused_sac_unsupported_reason` accepts.
     :param ent_coef: its entropy coefficient.
     :param batch: a ``TransitionBatch`` or SB3 ``ReplayBufferSamples`` (actions scaled to [-1, 1]); its
         ``discounts``, when set (n-step buffers), replace ``gamma``, as in ``sac_update``.
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step.
-    :param between_phases: called after every layer of every forward and backward pass (every ~0.5 ms at 256×256 on
-        one thread; ``sac_update`` calls it only twice): ``overlap_updates_with_env`` polls the env process there. It
-        must not touch the networks.
+    :param poll: called after every layer of every forward and backward pass (every ~0.5 ms at 256×256 on one thread;
+        ``sac_update`` calls it only twice): ``overlap_updates_with_env`` polls the env process there
+        (:meth:`sb3_hier.common.overlap.CoreSharing.poll`). It must not touch the networks.
     :return: the same detached logs as ``sac_update``.
     """
     actor, critic = policy.actor, policy.critic
     obs = batch.observations
     n = obs.shape[0]
-    poll = between_phases if between_phases is not None else _no_op
+    poll = poll if poll is not None else _no_op
     current, following = slice(0, n), slice(n, 2 * n)
     with th.no_grad():
         # One actor pass over s and s' (the same weights serve both in SB3's step); ε is drawn for s first, as SB3 does
@@ -407,17 +421,17 @@ _LOG_LIKELIHOOD_CHUNK = 1280
 
 
 def fused_log_likelihood(
-    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, between_chunks: Callable[[], None] | None = None
+    policy: SACPolicy, observations: th.Tensor, actions: th.Tensor, poll: Callable[[], None] | None = None
 ) -> th.Tensor:
     """log π(a | s) of given scaled actions, numerically SB3's ``SquashedDiagGaussianDistribution.log_prob``.
 
     Used by the off-policy correction on (batch × candidates × c) rows at once, where SB3's distribution objects
     (``Normal`` construction and validation, two separate single-column head products) cost as much as the trunk.
 
-    :param policy: a ``SACPolicy`` accepted by :func:`fused_sac_supported`.
+    :param policy: a ``SACPolicy`` that :func:`fused_sac_unsupported_reason` accepts.
     :param observations: ``(N, obs_dim)``.
     :param actions: scaled actions in [-1, 1], ``(N, act_dim)``.
-    :param between_chunks: called after each chunk of rows (the overlap's env poll, as in :func:`fused_sac_update`).
+    :param poll: called after each chunk of rows (the overlap's env poll, as in :func:`fused_sac_update`).
     :return: ``(N,)`` log-likelihoods.
     """
     if len(observations) > _LOG_LIKELIHOOD_CHUNK:
@@ -426,8 +440,8 @@ def fused_log_likelihood(
         out = []
         for obs_chunk, actions_chunk in chunks:
             out.append(fused_log_likelihood(policy, obs_chunk, actions_chunk))
-            if between_chunks is not None:
-                between_chunks()
+            if poll is not None:
+                poll()
         return th.cat(out)
     with th.no_grad():
         heads = _ActorForward(policy, observations).out

@@ -1,4 +1,4 @@
-"""What both hierarchical algorithms share: per-env manager clocks, rollouts, the training schedule, save/load.
+"""What both hierarchical algorithms share: setup, the rollout hooks, the training schedule of both levels, save/load.
 
 The data path (seed paper §3, HIRO §3)::
 
@@ -10,15 +10,20 @@ The data path (seed paper §3, HIRO §3)::
 SB3's own ``collect_rollouts``/``learn`` loop drives everything: only ``_sample_action`` (pick goals, then worker
 actions) and ``_store_transition`` (goal transition, intrinsic reward, segments) are hierarchical. Subclasses supply
 the worker's gradient step (:meth:`HierarchicalOffPolicyAlgorithm._worker_gradient_step`).
+
+The pieces it puts together live in their own modules: the argument checks (:mod:`~sb3_hier.common.validation`),
+when the manager acts, shared with ``predict`` (:mod:`~sb3_hier.common.clock`), the goal space and its equations
+(:mod:`~sb3_hier.common.goals`), the manager's buffer (:mod:`~sb3_hier.common.buffers`), the off-policy correction
+(:mod:`~sb3_hier.common.relabel`), worker hindsight (:mod:`~sb3_hier.common.hindsight`), the gradient steps
+(:mod:`~sb3_hier.common.updates`, :mod:`~sb3_hier.common.fused_sac`) and the optional overlap of env steps and
+updates (:mod:`~sb3_hier.common.overlap`).
 """
 
 from __future__ import annotations
 
 import io
-import math
 import pathlib
 from collections import deque
-from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -32,11 +37,12 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
-from stable_baselines3.common.vec_env import SubprocVecEnv, VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer
-from sb3_hier.common.fused_sac import fused_sac_unsupported_reason, fused_sac_update
+from sb3_hier.common.clock import manager_decision_due
+from sb3_hier.common.fused_sac import fused_levels, fused_sac_update
 from sb3_hier.common.goals import (
     default_subgoal_tolerance,
     find_goal_spec,
@@ -45,91 +51,15 @@ from sb3_hier.common.goals import (
     intrinsic_reward,
     resolve_goal_config,
 )
-from sb3_hier.common.hindsight import hindsight_transitions, sample_hindsight_indices
+from sb3_hier.common.hindsight import append_hindsight_rows, hindsight_row_count
+from sb3_hier.common.overlap import CoreSharing, EnvAnswered, OverlappedTrainingVecEnv
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
 from sb3_hier.common.relabel import relabel_goals
 from sb3_hier.common.spaces import FlatObservation
-from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, parse_auto_ent_coef, sac_update
+from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, sac_update
+from sb3_hier.common.validation import check_hierarchy_arguments, check_policy_alias, check_spaces
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
-
-
-def _check_positive_int(name: str, value: Any, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name}={value!r}: must be an integer >= {minimum}")
-    if value < minimum:
-        raise ValueError(f"{name}={value}: must be an integer >= {minimum}")
-    return int(value)
-
-
-def _check_finite(name: str, value: Any, minimum: float | None = None, strict: bool = False) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as e:
-        raise TypeError(f"{name}={value!r}: must be a number") from e
-    if not math.isfinite(number):
-        raise ValueError(f"{name}={value!r}: must be finite")
-    if minimum is not None and (number <= minimum if strict else number < minimum):
-        raise ValueError(f"{name}={value!r}: must be {'>' if strict else '>='} {minimum}")
-    return number
-
-
-def _check_fraction(name: str, value: Any) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name}={value!r}: must be a float in [0, 1)")
-    if not 0.0 <= float(value) < 1.0:  # also refuses NaN
-        raise ValueError(f"{name}={value!r}: must be a float in [0, 1) (0: off; 1 would leave no real transition)")
-    return float(value)
-
-
-def check_spaces(observation_space: spaces.Space, action_space: spaces.Space, algo: str) -> None:
-    """A hierarchical agent needs 1-D Box observations or a Dict of them (goal dims index the flat vector) and Box actions.
-
-    :param observation_space: the env's observation space.
-    :param action_space: the env's action space.
-    :param algo: the algorithm's name, for the message.
-    """
-    try:
-        FlatObservation(observation_space)
-    except TypeError as e:
-        raise TypeError(f"{algo}: {e}") from None
-    if not isinstance(action_space, spaces.Box):
-        raise TypeError(
-            f"{algo} needs a continuous gymnasium.spaces.Box action space (the worker is a tanh-Gaussian or "
-            f"deterministic actor), got {action_space}"
-        )
-
-
-def check_policy_alias(policy: Any, observation_space: spaces.Space, algo: str) -> None:
-    """Refuse ``"MlpPolicy"`` on a Dict observation space, as SB3 does, pointing to ``"MultiInputPolicy"``.
-
-    :param policy: the ``policy`` argument.
-    :param observation_space: the env's observation space.
-    :param algo: the algorithm's name, for the message.
-    """
-    if policy == "MlpPolicy" and isinstance(observation_space, spaces.Dict):
-        raise ValueError(
-            f"policy='MlpPolicy' with a Dict observation space ({list(observation_space.spaces)}): use "
-            f"{algo}('MultiInputPolicy', env, ...), as with SB3. It is the same policy; its networks see the Dict "
-            "entries concatenated in key order."
-        )
-
-
-def check_ent_coef(name: str, value: Any) -> None:
-    """Validate an entropy coefficient argument: a positive float, ``"auto"`` or ``"auto_<positive float>"``.
-
-    :param name: the argument's name (for the message).
-    :param value: its value.
-    """
-    if isinstance(value, str):
-        try:
-            init_value = parse_auto_ent_coef(value)
-        except ValueError:
-            raise ValueError(f"{name}={value!r}: expected a positive float, 'auto' or 'auto_<initial value>'") from None
-        if not init_value > 0:
-            raise ValueError(f"{name}={value!r}: the initial value must be > 0")
-    elif not _check_finite(name, value) > 0:
-        raise ValueError(f"{name}={value!r}: a fixed entropy coefficient must be > 0")
 
 
 class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
@@ -222,7 +152,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
         distribution objects. Same numbers to float32 rounding, ~20% less time per update (``benchmarks/sac_step.py``).
         ``"auto"`` (default) uses it for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError``
-        otherwise); ``False`` keeps the autograd reference everywhere.
+        otherwise); ``False`` keeps the autograd reference everywhere. Not the policy's ``fused_optimizers``
+        (``policy_kwargs``), which picks torch's fused Adam kernel for the optimizer step of either path: the two
+        switches are independent (the names stay as they are, so that saved models and configs keep loading).
     :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
     :param replay_buffer_kwargs: its extra kwargs.
     :param optimize_memory_usage: SB3's memory-efficient worker buffer.
@@ -352,10 +284,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self._validate_configuration()
             self._setup_model()
 
-    # ------------------------------------------------------------------ configuration
+    # ------------------------------------------------------------------ configuration and setup
     def _validate_configuration(self) -> None:
         """Check every hierarchical argument once, at construction, with errors that name the argument."""
         check_spaces(self.observation_space, self.action_space, type(self).__name__)
+        check_hierarchy_arguments(self)
         flat = FlatObservation(self.observation_space)
         # Dict-only forms of goal_dims ("auto" -> achieved_goal, key names) become flat indices; the rest is checked
         # on the flat space, the one the networks and buffers use
@@ -365,7 +298,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.goal_dims, goal_range = resolve_goal_config(
             flat.space, goal_dims, self.goal_range, self.env, infer_missing_range=True
         )
-        self.manager_period = _check_positive_int("manager_period (the paper's c)", self.manager_period)
         #: True until the warm-up has measured the goal range (goal_range="auto" without a spec for these dims)
         self.goal_range_pending = goal_range is None
         if goal_range is None:
@@ -375,40 +307,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
                 print(f"goal_range='auto': warm-up extended from learning_starts={self.learning_starts} to {needed} steps")
             self.learning_starts = max(self.learning_starts, needed)
         self.goal_range = goal_range
-        self.manager_buffer_size = _check_positive_int("manager_buffer_size", self.manager_buffer_size)
-        self.manager_batch_size = _check_positive_int("manager_batch_size", self.manager_batch_size)
-        self.batch_size = _check_positive_int("batch_size", self.batch_size)
-        self.relabel_samples = _check_positive_int("relabel_samples", self.relabel_samples, minimum=0)
-        if isinstance(self.manager_gradient_steps, bool) or not isinstance(self.manager_gradient_steps, (int, np.integer)):
-            raise TypeError(
-                f"manager_gradient_steps={self.manager_gradient_steps!r}: must be an integer (-1 = one per transition)"
-            )
-        if self.manager_gradient_steps < -1:
-            raise ValueError(
-                f"manager_gradient_steps={self.manager_gradient_steps}: must be >= 0, or -1 for one per transition"
-            )
-        for name in ("gamma", "manager_gamma", "tau", "manager_tau"):
-            value = _check_finite(name, getattr(self, name), minimum=0.0)
-            if value > 1.0:
-                raise ValueError(f"{name}={value}: must lie in [0, 1]")
-        check_ent_coef("manager_ent_coef", self.manager_ent_coef)
-        self.manager_reward_scale = _check_finite("manager_reward_scale", self.manager_reward_scale)
-        self.intrinsic_reward_scale = _check_finite("intrinsic_reward_scale", self.intrinsic_reward_scale, minimum=0.0)
-        self.worker_env_reward_weight = _check_finite("worker_env_reward_weight", self.worker_env_reward_weight)
-        self.worker_hindsight_fraction = _check_fraction("worker_hindsight_fraction", self.worker_hindsight_fraction)
-        if self.relabel_threshold is not None:
-            self.relabel_threshold = _check_finite("relabel_threshold", self.relabel_threshold)
-        if self.subgoal_tolerance is not None:
-            self.subgoal_tolerance = _check_finite("subgoal_tolerance", self.subgoal_tolerance, minimum=0.0, strict=True)
-        if self.manager_ent_coef_learning_rate is not None:
-            self.manager_ent_coef_learning_rate = _check_finite(
-                "manager_ent_coef_learning_rate", self.manager_ent_coef_learning_rate, minimum=0.0, strict=True
-            )
-        for name in ("worker_bootstraps_through_termination", "replan_on_subgoal_reached", "hide_goal_dims_from_worker"):
-            if not isinstance(getattr(self, name), (bool, np.bool_)):
-                raise TypeError(f"{name}={getattr(self, name)!r}: must be True or False")
-        if not (self.fused_updates is True or self.fused_updates is False or self.fused_updates == "auto"):
-            raise ValueError(f"fused_updates={self.fused_updates!r}: must be True, False or 'auto'")
         for name in (
             "goal_dims",
             "goal_range",
@@ -442,28 +340,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if self.subgoal_tolerance is not None and not getattr(self, "_subgoal_tolerance_is_default", False):
             return float(self.subgoal_tolerance)
         return default_subgoal_tolerance(np.asarray(self.goal_range, dtype=np.float32))
-
-    def _set_inferred_goal_range(self) -> None:
-        """Measure the goal range from the warm-up segments (``goal_range="auto"`` without a spec) and apply it."""
-        n = self.manager_buffer.size()
-        if n == 0:
-            raise RuntimeError("goal_range='auto': no complete warm-up segment to infer the goal range from")
-        rows = np.arange(n)
-        full = rows[self.manager_buffer.segment_lengths[:n] == self.manager_period]
-        rows = full if len(full) > 0 else rows  # episodes shorter than c: use what there is
-        dims = self._goal_dims_np
-        changes = self.manager_buffer.next_observations[rows][:, dims] - self.manager_buffer.observations[rows][:, dims]
-        ranges = infer_goal_range(changes)
-        self.goal_range = ranges
-        self._goal_range_np = ranges.copy()
-        self.policy.set_goal_range(ranges)
-        if self._subgoal_tolerance_is_default:
-            self.subgoal_tolerance = default_subgoal_tolerance(ranges)
-        self.policy.replan_tolerance = self._replan_tolerance()
-        self.goal_range_pending = False
-        self.logger.record("train/goal_range_mean", float(np.mean(ranges)))
-        if self.verbose >= 1:
-            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(rows)} warm-up segments")
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -512,8 +388,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         if self.subgoal_tolerance is None:
             self.subgoal_tolerance = default_subgoal_tolerance(self._goal_range_np)
         self._warmup_actions = np.zeros((self.n_envs, *self.action_space.shape), dtype=np.float32)
-        self._fused_levels = self._resolve_fused_updates()
-        self._core_sharing: _CoreSharing | None = None
+        self._fused_levels = fused_levels(self._sac_levels(), self.fused_updates)
+        self._core_sharing: CoreSharing | None = None
+        self._overlapped_env: OverlappedTrainingVecEnv | None = None
         self._new_manager_transitions = 0
         self._n_manager_updates = getattr(self, "_n_manager_updates", 0)
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
@@ -525,39 +402,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         """The levels trained by SAC, by name (the manager always; subclasses add a SAC worker)."""
         return {"manager": self.policy.manager}
 
-    def _resolve_fused_updates(self) -> frozenset[str]:
-        """Names of the SAC levels whose updates run :func:`~sb3_hier.common.fused_sac.fused_sac_update`."""
-        if self.fused_updates is False:
-            return frozenset()
-        fused = set()
-        for name, level in self._sac_levels().items():
-            reason = fused_sac_unsupported_reason(level)
-            if reason is None:
-                fused.add(name)
-            elif self.fused_updates is True:
-                raise ValueError(
-                    f"fused_updates=True, but the {name}'s policy cannot use the closed-form update: {reason}. "
-                    "Use fused_updates='auto' (autograd for that level) or False."
-                )
-        return frozenset(fused)
-
-    def _sac_step(
-        self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True
-    ) -> dict[str, th.Tensor]:
-        """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
-        policy = self._sac_levels()[level]
-        update = fused_sac_update if level in self._fused_levels else sac_update
-        between_phases = self._core_sharing.poll if self._core_sharing is not None else None
-        return update(policy, ent_coef, batch, gamma, tau, update_target, between_phases)  # type: ignore[arg-type]
-
-    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
-        """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
-
-        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
-        :param actions: recorded scaled actions, ``(N, act_dim)``.
-        """
-        return self.policy.worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
-
+    # ------------------------------------------------------------------ training-time goals, seeding and the env
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed everything SB3 seeds, plus the warm-up goal sampler (which SB3 knows nothing of).
 
@@ -571,8 +416,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         n_envs = self.n_envs
         self._goals = np.zeros((n_envs, len(self.goal_dims)), dtype=np.float32)
         self._needs_goal = np.ones(n_envs, dtype=bool)
-        if getattr(self, "manager_buffer", None) is not None:
-            self.manager_buffer.reset_pending(n_envs)
+        self.manager_buffer.reset_pending(n_envs)
 
     def _setup_learn(
         self,
@@ -595,10 +439,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
         super().set_env(env, force_reset)
+        self._overlapped_env = None  # wraps the previous env
         if force_reset:
             self._reset_training_goals()
 
-    # ------------------------------------------------------------------ acting during training
     def current_subgoals(self) -> dict[str, np.ndarray]:
         """The training-time sub-goal of every env (for visualisation while learning).
 
@@ -609,6 +453,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         last_obs = self._flat_obs.flatten(self._last_obs)
         return {"relative": self._goals.copy(), "target": last_obs[:, self._goal_dims_np] + self._goals}
 
+    # ------------------------------------------------------------------ rollout hooks (SB3 calls them at every env step)
     def _sample_action(
         self,
         learning_starts: int,
@@ -687,9 +532,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         lengths = self.manager_buffer.record_step(obs, buffer_action, self.manager_reward_scale * np.asarray(reward))
         tolerance = float(self.subgoal_tolerance or 0.0)
         distance_left = np.linalg.norm(next_goals, axis=1)
-        segment_over = dones | (lengths >= self.manager_period)
-        if self.replan_on_subgoal_reached:
-            segment_over |= distance_left <= tolerance
+        replan_tolerance = tolerance if self.replan_on_subgoal_reached else None
+        segment_over = manager_decision_due(lengths, dones, next_goals, self.manager_period, replan_tolerance)
         for i in np.flatnonzero(segment_over):
             truncated = bool(dones[i]) and bool(infos[i].get("TimeLimit.truncated", False))
             terminated = bool(dones[i]) and not truncated
@@ -705,143 +549,14 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._goals = next_goals.astype(np.float32)
         self._last_obs = new_obs  # type: ignore[assignment]
 
-    # ------------------------------------------------------------------ training
-    def _worker_optimizers(self) -> list[th.optim.Optimizer]:
-        worker = self.policy.worker
-        optimizers = [worker.actor.optimizer, worker.critic.optimizer]
-        if self.policy.worker_ent_coef is not None and self.policy.worker_ent_coef.optimizer is not None:
-            optimizers.append(self.policy.worker_ent_coef.optimizer)
-        return optimizers
-
-    def _manager_optimizers(self) -> list[th.optim.Optimizer]:
-        manager = self.policy.manager
-        optimizers = [manager.actor.optimizer, manager.critic.optimizer]
-        if self.policy.manager_ent_coef.optimizer is not None:
-            optimizers.append(self.policy.manager_ent_coef.optimizer)
-        return optimizers
-
-    def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
-        """One gradient step of the worker on a replay batch (SAC or DDPG, per subclass).
-
-        :param batch: SB3 ``ReplayBufferSamples`` of worker transitions.
-        :param step: index of this step within the current training round.
-        """
-        raise NotImplementedError
-
-    def _n_hindsight_rows(self, batch_size: int) -> int:
-        """Hindsight rows in a worker minibatch: none until the manager buffer holds a segment, and never all of it.
-
-        :param batch_size: rows in the minibatch.
-        """
-        if self.worker_hindsight_fraction <= 0 or self.manager_buffer.size() == 0:
-            return 0
-        return min(round(self.worker_hindsight_fraction * batch_size), batch_size - 1)
-
-    def _sample_worker_batch(self, batch_size: int) -> ReplayBufferSamples:
-        """A worker minibatch: ``batch_size`` rows of the worker buffer, of which ``worker_hindsight_fraction`` are
-        replaced by hindsight transitions built from the manager buffer's segments (HER "future", HAC).
-
-        :param batch_size: rows in all.
-        """
-        n_hindsight = self._n_hindsight_rows(batch_size)
-        if n_hindsight == 0:
-            return self.replay_buffer.sample(batch_size)  # the plain algorithm's batch, with the same random draws
-        regular = self.replay_buffer.sample(batch_size - n_hindsight)
-        buffer = self.manager_buffer
-        rows, steps, achieved = sample_hindsight_indices(buffer.segment_lengths, buffer.size(), n_hindsight)
-        data = hindsight_transitions(
-            buffer.segment_observations,
-            buffer.segment_actions,
-            buffer.next_observations,
-            buffer.segment_lengths,
-            buffer.dones,
-            buffer.timeouts,
-            rows,
-            steps,
-            achieved,
-            self._goal_dims_np,
-            reward_scale=self.intrinsic_reward_scale,
-            cut_at_termination=not self.worker_bootstraps_through_termination,
-        )
-        # the same layout as the worker buffer's rows: obs ⊕ goal, goal dims zeroed when hidden from the worker
-        hindsight = [
-            self.policy.worker_input_np(data.observations, data.goals),
-            data.actions,
-            self.policy.worker_input_np(data.next_observations, data.next_goals),
-            data.dones.reshape(-1, 1),
-            data.rewards.reshape(-1, 1),
-        ]
-        observations, actions, next_observations, dones, rewards = (
-            th.cat([tensor, th.as_tensor(array, dtype=tensor.dtype, device=tensor.device)])
-            for tensor, array in zip(regular[:5], hindsight)
-        )
-        discounts = regular.discounts
-        if discounts is not None:  # n-step worker buffer: a hindsight row is one step, discounted by gamma
-            discounts = th.cat(
-                [discounts, th.full((n_hindsight, 1), self.gamma, dtype=discounts.dtype, device=discounts.device)]
-            )
-        return ReplayBufferSamples(observations, actions, next_observations, dones, rewards, discounts)
-
-    def _manager_gradient_step(self) -> dict[str, th.Tensor]:
-        """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
-        data = self.manager_buffer.sample(self.manager_batch_size)
-        goals = data.goals
-        logs: dict[str, th.Tensor] = {}
-        if self.relabel:
-            dims = self.policy.goal_dims_t
-            result = relabel_goals(
-                data.goals,
-                data.observations[:, dims],
-                data.next_observations[:, dims],
-                data.segment_observations,
-                data.segment_actions,
-                data.segment_mask,
-                dims,
-                self.policy.goal_range_t,
-                self._relabel_log_likelihood,
-                n_samples=self.relabel_samples,
-                threshold=self.relabel_threshold,
-            )
-            goals = result.goals
-            logs["relabel_rate"] = result.relabeled.float().mean()
-        # The manager's SAC acts in [-1, 1]; goals are stored in goal units
-        batch = TransitionBatch(
-            data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones, data.rewards
-        )
-        logs.update(self._sac_step("manager", self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
-        return logs
-
+    # ------------------------------------------------------------------ training: the schedule of both levels
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         if self.overlap_updates_with_env:
-            # Deferred: _OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
+            # Deferred: OverlappedTrainingVecEnv runs it between step_async and step_wait of the next env step
             previous = self._pending_training[0] if self._pending_training else 0
             self._pending_training = (previous + gradient_steps, batch_size)
             return
         self._train(gradient_steps, batch_size)
-
-    def run_pending_training(self, env_answered: Callable[[], bool] | None = None) -> None:
-        """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps).
-
-        :param env_answered: tells whether the env process has sent its step back. When given (``SubprocVecEnv``),
-            the steps run on one torch thread while the env process needs the other core, then on all of them.
-        """
-        if self._pending_training is None:
-            return
-        gradient_steps, batch_size = self._pending_training
-        self._pending_training = None
-        self._core_sharing = _CoreSharing(env_answered) if env_answered is not None else None
-        try:
-            self._train(gradient_steps, batch_size)
-        finally:
-            if self._core_sharing is not None:
-                self._core_sharing.release()
-            self._core_sharing = None
-        self.policy.set_training_mode(False)  # back to acting mode for the next action selection
-
-    def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
-        if self.overlap_updates_with_env:
-            env = _OverlappedTrainingVecEnv(env, self)
-        return super().collect_rollouts(env, *args, **kwargs)
 
     def _train(self, gradient_steps: int, batch_size: int = 256) -> None:
         if self.goal_range_pending:
@@ -879,6 +594,145 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             for key, value in averaged.items():
                 self.logger.record(f"train/manager_{key}", value)
 
+    def _set_inferred_goal_range(self) -> None:
+        """Measure the goal range from the warm-up segments (``goal_range="auto"`` without a spec) and apply it."""
+        if self.manager_buffer.size() == 0:
+            raise RuntimeError("goal_range='auto': no complete warm-up segment to infer the goal range from")
+        changes = self.manager_buffer.segment_changes(self._goal_dims_np)
+        ranges = infer_goal_range(changes)
+        self.goal_range = ranges
+        self._goal_range_np = ranges.copy()
+        self.policy.set_goal_range(ranges)
+        if self._subgoal_tolerance_is_default:
+            self.subgoal_tolerance = default_subgoal_tolerance(ranges)
+        self.policy.replan_tolerance = self._replan_tolerance()
+        self.goal_range_pending = False
+        self.logger.record("train/goal_range_mean", float(np.mean(ranges)))
+        if self.verbose >= 1:
+            print(f"goal_range='auto': inferred {np.round(ranges, 4).tolist()} from {len(changes)} warm-up segments")
+
+    def _worker_optimizers(self) -> list[th.optim.Optimizer]:
+        worker = self.policy.worker
+        optimizers = [worker.actor.optimizer, worker.critic.optimizer]
+        if self.policy.worker_ent_coef is not None and self.policy.worker_ent_coef.optimizer is not None:
+            optimizers.append(self.policy.worker_ent_coef.optimizer)
+        return optimizers
+
+    def _manager_optimizers(self) -> list[th.optim.Optimizer]:
+        manager = self.policy.manager
+        optimizers = [manager.actor.optimizer, manager.critic.optimizer]
+        if self.policy.manager_ent_coef.optimizer is not None:
+            optimizers.append(self.policy.manager_ent_coef.optimizer)
+        return optimizers
+
+    # ------------------------------------------------------------------ training: one gradient step of each level
+    def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
+        """One gradient step of the worker on a replay batch (SAC or DDPG, per subclass).
+
+        :param batch: SB3 ``ReplayBufferSamples`` of worker transitions.
+        :param step: index of this step within the current training round.
+        """
+        raise NotImplementedError
+
+    def _n_hindsight_rows(self, batch_size: int) -> int:
+        """Hindsight rows in a worker minibatch of ``batch_size`` (:func:`~sb3_hier.common.hindsight.hindsight_row_count`)."""
+        return hindsight_row_count(self.worker_hindsight_fraction, batch_size, self.manager_buffer.size())
+
+    def _sample_worker_batch(self, batch_size: int) -> ReplayBufferSamples:
+        """A worker minibatch: ``batch_size`` rows of the worker buffer, of which ``worker_hindsight_fraction`` are
+        replaced by hindsight transitions built from the manager buffer's segments (HER "future", HAC).
+
+        :param batch_size: rows in all.
+        """
+        n_hindsight = self._n_hindsight_rows(batch_size)
+        if n_hindsight == 0:
+            return self.replay_buffer.sample(batch_size)  # the plain algorithm's batch, with the same random draws
+        return append_hindsight_rows(
+            self.replay_buffer.sample(batch_size - n_hindsight),
+            self.manager_buffer,
+            n_hindsight,
+            self.policy.worker_input_np,
+            self._goal_dims_np,
+            reward_scale=self.intrinsic_reward_scale,
+            cut_at_termination=not self.worker_bootstraps_through_termination,
+            gamma=self.gamma,
+        )
+
+    def _manager_gradient_step(self) -> dict[str, th.Tensor]:
+        """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
+        data = self.manager_buffer.sample(self.manager_batch_size)
+        goals = data.goals
+        logs: dict[str, th.Tensor] = {}
+        if self.relabel:
+            dims = self.policy.goal_dims_t
+            result = relabel_goals(
+                data.goals,
+                data.observations[:, dims],
+                data.next_observations[:, dims],
+                data.segment_observations,
+                data.segment_actions,
+                data.segment_mask,
+                dims,
+                self.policy.goal_range_t,
+                self._relabel_log_likelihood,
+                n_samples=self.relabel_samples,
+                threshold=self.relabel_threshold,
+            )
+            goals = result.goals
+            logs["relabel_rate"] = result.relabeled.float().mean()
+        # The manager's SAC acts in [-1, 1]; goals are stored in goal units
+        batch = TransitionBatch(
+            data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones, data.rewards
+        )
+        logs.update(self._sac_step("manager", self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
+        return logs
+
+    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
+
+        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
+        :param actions: recorded scaled actions, ``(N, act_dim)``.
+        """
+        return self.policy.worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
+
+    def _sac_step(
+        self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True
+    ) -> dict[str, th.Tensor]:
+        """One SAC gradient step of ``level`` ("manager" or "worker"): the closed-form one where it applies."""
+        policy = self._sac_levels()[level]
+        update = fused_sac_update if level in self._fused_levels else sac_update
+        poll = self._core_sharing.poll if self._core_sharing is not None else None
+        return update(policy, ent_coef, batch, gamma, tau, update_target, poll)  # type: ignore[arg-type]
+
+    # ------------------------------------------------------------------ overlap_updates_with_env (common/overlap.py)
+    def collect_rollouts(self, env: VecEnv, *args: Any, **kwargs: Any):  # type: ignore[override]
+        if self.overlap_updates_with_env:
+            # One wrapper per env, not per call: building one asks every env process for its render_mode
+            if self._overlapped_env is None or self._overlapped_env.venv is not env:
+                self._overlapped_env = OverlappedTrainingVecEnv(env, self.run_pending_training)
+            env = self._overlapped_env
+        return super().collect_rollouts(env, *args, **kwargs)
+
+    def run_pending_training(self, env_answered: EnvAnswered | None = None) -> None:
+        """Run the gradient steps deferred by ``overlap_updates_with_env`` (called while the env steps).
+
+        :param env_answered: tells whether the env process has sent its step back. When given (``SubprocVecEnv``),
+            the steps run on one torch thread while the env process needs the other core, then on all of them.
+        """
+        if self._pending_training is None:
+            return
+        gradient_steps, batch_size = self._pending_training
+        self._pending_training = None
+        self._core_sharing = CoreSharing(env_answered) if env_answered is not None else None
+        try:
+            self._train(gradient_steps, batch_size)
+        finally:
+            if self._core_sharing is not None:
+                self._core_sharing.release()
+            self._core_sharing = None
+        self.policy.set_training_mode(False)  # back to acting mode for the next action selection
+
+    # ------------------------------------------------------------------ logs and evaluation-time acting
     def dump_logs(self) -> None:
         if self._subgoal_reached_buffer:
             self.logger.record("rollout/subgoal_reached", safe_mean(list(self._subgoal_reached_buffer)))
@@ -888,7 +742,6 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             self.logger.record("rollout/relabel_rate", safe_mean(list(self._relabel_rate_buffer)))
         super().dump_logs()
 
-    # ------------------------------------------------------------------ evaluation-time acting
     def predict(  # type: ignore[override]
         self,
         observation: np.ndarray | dict[str, np.ndarray],
@@ -924,6 +777,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_pending_training",
             "_fused_levels",
             "_core_sharing",
+            "_overlapped_env",
             "_warmup_actions",
             "_flat_obs",
         ]
@@ -995,61 +849,3 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
         self.run_pending_training()  # the last deferred round, so learn() does exactly the updates SB3 would
         return self
-
-
-class _OverlappedTrainingVecEnv(VecEnvWrapper):
-    """Runs the model's deferred gradient steps between ``step_async`` and ``step_wait`` of the wrapped vec env.
-
-    SB3's ``collect_rollouts`` calls ``env.step(actions)`` = ``step_async`` + ``step_wait``; with a
-    ``SubprocVecEnv`` the env then computes in its own process while this one does the updates.
-    """
-
-    def __init__(self, venv: VecEnv, model: HierarchicalOffPolicyAlgorithm) -> None:
-        super().__init__(venv)
-        self._model = model
-
-    def reset(self):  # type: ignore[override]
-        return self.venv.reset()
-
-    def step_wait(self):  # type: ignore[override]
-        self._model.run_pending_training(_answered_probe(self.venv))
-        return self.venv.step_wait()
-
-
-def _answered_probe(venv: VecEnv) -> Callable[[], bool] | None:
-    """A no-wait "has every env process answered?" check for a (wrapped) ``SubprocVecEnv``, else ``None``."""
-    while isinstance(venv, VecEnvWrapper):
-        venv = venv.venv
-    if not isinstance(venv, SubprocVecEnv):
-        return None  # an in-process env computes inside step_wait: there is no second process to share cores with
-    remotes = venv.remotes
-    return lambda: all(remote.poll() for remote in remotes)
-
-
-class _CoreSharing:
-    """Torch threads during an overlapped round: one while the env process computes, all once it has answered.
-
-    With 2 cores, 2 torch threads plus the env process oversubscribe them and every matmul waits for its slowest
-    thread (measured: worker update 20 → 32 ms, Lift OSC); one thread leaves the env its core but idles the second
-    core once the env is done. Polling the pipes between update phases takes the second core back then.
-
-    :param env_answered: the probe from :func:`_answered_probe`.
-    """
-
-    def __init__(self, env_answered: Callable[[], bool]) -> None:
-        self._env_answered = env_answered
-        self._threads = th.get_num_threads()
-        self._sharing = self._threads > 1 and not env_answered()
-        if self._sharing:
-            th.set_num_threads(1)
-
-    def poll(self) -> None:
-        """Take all threads back if the env process has answered (free when it has not: a pipe poll)."""
-        if self._sharing and self._env_answered():
-            self.release()
-
-    def release(self) -> None:
-        """Restore the thread count of before the round."""
-        if self._sharing:
-            th.set_num_threads(self._threads)
-            self._sharing = False

@@ -28,6 +28,8 @@ from stable_baselines3.sac.policies import SACPolicy
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
+from sb3_hier.common.validation import check_ent_coef
+
 
 class TransitionBatch(NamedTuple):
     """What one actor-critic update consumes: the fields of SB3's ``ReplayBufferSamples``, so those fit as they are."""
@@ -82,20 +84,6 @@ def copy_running_stats_(source: nn.Module, target: nn.Module) -> None:
             t.copy_(s)
 
 
-def parse_auto_ent_coef(ent_coef: str) -> float:
-    """Initial α of a learned entropy coefficient given as ``"auto"`` (1.0) or ``"auto_<initial value>"``.
-
-    :param ent_coef: the string.
-    """
-    head, _, tail = ent_coef.partition("_")
-    try:
-        if head != "auto":
-            raise ValueError
-        return float(tail) if tail else 1.0
-    except ValueError:
-        raise ValueError(f"ent_coef={ent_coef!r}: expected a positive float, 'auto' or 'auto_<initial value>'") from None
-
-
 class EntropyCoefficient(nn.Module):
     """SAC's entropy temperature α, fixed or learned (Haarnoja et al. 2018b), as a module so it is saved with the policy.
 
@@ -111,17 +99,13 @@ class EntropyCoefficient(nn.Module):
         self.fixed_ent_coef: th.Tensor
         self.target_entropy = float(target_entropy)
         self.optimizer: th.optim.Optimizer | None = None
-        if isinstance(ent_coef, str):
-            init_value = parse_auto_ent_coef(ent_coef)
-            if not init_value > 0:
-                raise ValueError(f"ent_coef={ent_coef!r}: the initial value must be > 0")
+        learned, init_value = check_ent_coef("ent_coef", ent_coef)
+        if learned:
             # log α is optimised, not α (softlearning#37), exactly as SB3 does
             self.log_ent_coef = nn.Parameter(th.log(th.ones(1) * init_value))
             self.optimizer = th.optim.Adam([self.log_ent_coef], lr=learning_rate)
         else:
-            if not float(ent_coef) > 0:
-                raise ValueError(f"ent_coef={ent_coef!r}: a fixed entropy coefficient must be > 0")
-            self.register_buffer("fixed_ent_coef", th.tensor(float(ent_coef)))
+            self.register_buffer("fixed_ent_coef", th.tensor(init_value))
 
     @property
     def learned(self) -> bool:
@@ -187,7 +171,7 @@ def sac_update(
     gamma: float | th.Tensor,
     tau: float,
     update_target: bool = True,
-    between_phases: Callable[[], None] | None = None,
+    poll: Callable[[], None] | None = None,
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step (critic, actor, α and target) on ``batch`` — SB3's ``SAC.train`` loop body.
 
@@ -199,8 +183,8 @@ def sac_update(
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step (``target_update_interval``);
         batch-norm running statistics are copied into it then, as SB3 does.
-    :param between_phases: called after the TD target and after the critic step (``overlap_updates_with_env`` uses
-        it to hand the update both cores as soon as the env process has answered); it must not touch the networks.
+    :param poll: called after the TD target and after the critic step (``overlap_updates_with_env`` polls the env
+        process there, :meth:`sb3_hier.common.overlap.CoreSharing.poll`); it must not touch the networks.
     :return: detached losses and α of this step (``critic_loss``, ``actor_loss``, ``ent_coef``, ``ent_coef_loss``).
     """
     actor, critic, critic_target = policy.actor, policy.critic, policy.critic_target
@@ -218,8 +202,8 @@ def sac_update(
         # soft state value V(s') = min_j Q_j(s', a') − α log π(a'|s')
         next_q = next_q - alpha * next_log_prob.reshape(-1, 1)
         target_q = batch.rewards + (1 - batch.dones) * td_discount(batch, gamma) * next_q
-    if between_phases is not None:
-        between_phases()
+    if poll is not None:
+        poll()
 
     current_q = critic(batch.observations, batch.actions)
     critic_loss = 0.5 * sum(F.mse_loss(q, target_q) for q in current_q)
@@ -227,8 +211,8 @@ def sac_update(
     critic.optimizer.zero_grad()
     critic_loss.backward()
     critic.optimizer.step()
-    if between_phases is not None:
-        between_phases()
+    if poll is not None:
+        poll()
 
     # Actor loss E[α log π(a|s) − min_j Q_j(s, a)] with the just-updated critic, as SB3 does
     with frozen(critic):
