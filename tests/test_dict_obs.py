@@ -219,7 +219,8 @@ def test_terminal_observations_are_flattened():
     """At an episode end the next observation stored is the terminal one (t = horizon), not the reset one (t = 0)."""
     horizon = 5
     venv = DummyVecEnv([lambda: ToyGoalEnv(horizon=horizon), lambda: ToyGoalEnv(horizon=horizon)])
-    model = HierarchicalSAC("MultiInputPolicy", venv, goal_range=0.5, **{**TINY, "learning_starts": 100}).learn(24)
+    kwargs = {**TINY, "learning_starts": 100, "worker_bootstraps_through_termination": False}  # dones kept for the check
+    model = HierarchicalSAC("MultiInputPolicy", venv, goal_range=0.5, **kwargs).learn(24)
     buffer = model.replay_buffer
     t, next_t = buffer.observations[:12, :, 4], buffer.next_observations[:12, :, 4]
     dones = buffer.dones[:12].astype(bool)

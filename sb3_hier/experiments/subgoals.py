@@ -26,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 
+from sb3_hier.common.extras import require
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import make_env
@@ -270,10 +271,11 @@ def record_episodes(
 
 
 def _pyplot() -> Any:
-    import matplotlib
+    with require("plots", feature="sb3-hier plot-subgoals"):
+        import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
 
     return plt
 
@@ -379,7 +381,7 @@ def plot_subgoal_episodes(
     if episodes[0].positions.shape[1] < 2:
         raise ValueError(f"goal_dims={episodes[0].goal_dims.tolist()}: the picture needs at least two goal dims (x, y)")
     plt = _pyplot()
-    from matplotlib.colors import Normalize
+    from matplotlib.colors import Normalize  # _pyplot checked the [plots] extra
 
     n = len(episodes)
     cols = n if n <= 3 else int(np.ceil(np.sqrt(n)))
