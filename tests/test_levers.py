@@ -225,3 +225,18 @@ def test_goal_range_from_the_spec_is_not_inferred(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs)
     assert not model.goal_range_pending and model.goal_range.tolist() == [1.0]
     assert model.learning_starts == tiny_kwargs["learning_starts"]
+
+
+def test_random_subgoal_steps_keep_the_manager_uniform_while_both_levels_train(tiny_kwargs, monkeypatch):
+    kwargs = {**tiny_kwargs, "learning_starts": 50}
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), random_subgoal_steps=150, **kwargs)
+    calls = []
+    original = model.policy.manager_goal
+    monkeypatch.setattr(model.policy, "manager_goal", lambda *a, **k: calls.append(model.num_timesteps) or original(*a, **k))
+    model.learn(150)
+    assert calls == []  # no manager decision before random_subgoal_steps
+    assert model._n_updates > 0 and model._n_manager_updates > 0  # but both levels trained from learning_starts
+    model.learn(50, reset_num_timesteps=False)
+    assert calls and min(calls) >= 150
+    with pytest.raises(ValueError, match="random_subgoal_steps"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), random_subgoal_steps=-1)

@@ -139,6 +139,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         flat SAC does.
     :param replan_on_subgoal_reached: the manager acts as soon as the worker is within ``subgoal_tolerance`` of its
         sub-goal, not only every ``manager_period`` steps (the segment is then shorter than c).
+    :param random_subgoal_steps: for the first this many env steps the manager's sub-goals are drawn uniformly from
+        the goal box (as in the warm-up), while both levels already train from ``learning_starts`` on: the worker
+        learns to reach goals everywhere and the manager's critic learns from a random manager's wide exploration
+        before its own policy takes over (default 0: the manager acts from ``learning_starts``).
     :param hide_goal_dims_from_worker: zero the goal dims' absolute values in the worker's input (HIRO's
         ``ZERO_OBS``): the worker sees only where to go relative to itself, so what it learns transfers across the
         state space.
@@ -212,6 +216,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         worker_bootstraps_through_termination: bool = True,
         replan_on_subgoal_reached: bool = False,
         hide_goal_dims_from_worker: bool = False,
+        random_subgoal_steps: int = 0,
         overlap_updates_with_env: bool = False,
         fused_updates: bool | str = "auto",
         replay_buffer_class: type[ReplayBuffer] | None = None,
@@ -277,6 +282,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.worker_bootstraps_through_termination = worker_bootstraps_through_termination
         self.replan_on_subgoal_reached = replan_on_subgoal_reached
         self.hide_goal_dims_from_worker = hide_goal_dims_from_worker
+        self.random_subgoal_steps = random_subgoal_steps
         self.overlap_updates_with_env = overlap_updates_with_env
         self.fused_updates = fused_updates
         self._pending_training: tuple[int, int] | None = None
@@ -463,10 +469,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         assert self._last_obs is not None, "self._last_obs was not set"
         obs = self._flat_obs.flatten(self._last_obs)
         warmup = self.num_timesteps < learning_starts
+        random_goals = warmup or self.num_timesteps < self.random_subgoal_steps
         need = np.flatnonzero(self._needs_goal)
         if need.size > 0:
             # The manager acts at episode start and every c steps, independently in each env
-            if warmup:
+            if random_goals:
                 goals = self._goal_rng.uniform(
                     -self._goal_range_np, self._goal_range_np, size=(need.size, len(self.goal_dims))
                 )

@@ -203,6 +203,7 @@ def check_hierarchy_arguments(model: Any) -> None:
     model.manager_batch_size = check_int("manager_batch_size", model.manager_batch_size)
     model.batch_size = check_int("batch_size", model.batch_size)
     model.relabel_samples = check_int("relabel_samples", model.relabel_samples, minimum=0)
+    model.random_subgoal_steps = check_int("random_subgoal_steps", model.random_subgoal_steps, minimum=0)
     model.manager_gradient_steps = check_int(
         "manager_gradient_steps", model.manager_gradient_steps, minimum=-1, meaning="-1: one per manager transition"
     )
