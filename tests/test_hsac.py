@@ -259,8 +259,12 @@ def test_logging_keys(tiny_kwargs):
     recorded = {}
     original_dump = logger.dump
 
+    remaining_at_dump = []
+
     def capture(step=0):
         recorded.update(logger.name_to_value)
+        if "rollout/subgoal_remaining" in logger.name_to_value:
+            remaining_at_dump.append(float(np.mean(list(model._subgoal_remaining_buffer))))
         original_dump(step)
 
     logger.dump = capture
@@ -275,10 +279,13 @@ def test_logging_keys(tiny_kwargs):
         "train/manager_ent_coef",
         "rollout/relabel_rate",
         "rollout/subgoal_reached",
+        "rollout/subgoal_remaining",
     ):
         assert key in recorded, key
     assert 0.0 <= recorded["rollout/relabel_rate"] <= 1.0
     assert 0.0 <= recorded["rollout/subgoal_reached"] <= 1.0
+    # the logged health signal is the mean of the window at the time of the dump
+    assert recorded["rollout/subgoal_remaining"] == pytest.approx(remaining_at_dump[-1])
 
 
 def test_progress_bar(tiny_kwargs):

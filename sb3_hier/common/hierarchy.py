@@ -700,7 +700,16 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
         :param actions: recorded scaled actions, ``(N, act_dim)``.
         """
-        return self.policy.worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
+        # the worker is scored on the input it acts on (goal dims hidden when hide_goal_dims_from_worker)
+        return self._worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
+
+    def _worker_log_likelihood(self, worker_input: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """log π_w(a | input) on the worker's own input; subclasses may compute it faster.
+
+        :param worker_input: what the worker sees, ``(N, obs_dim + goal_dim)``.
+        :param actions: recorded scaled actions, ``(N, act_dim)``.
+        """
+        return self.policy.worker_log_likelihood(worker_input, actions)
 
     def _sac_step(
         self, level: str, ent_coef: EntropyCoefficient, batch: Any, gamma: float, tau: float, update_target: bool = True

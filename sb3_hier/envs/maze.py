@@ -21,6 +21,7 @@ import numpy as np
 from gymnasium import spaces
 
 from sb3_hier.common.goals import GoalSpec
+from sb3_hier.envs.point import check_point_mass_options, point_mass_velocity
 
 #: HIRO's U-maze: 1 = wall, 0 = free; row 0 is the top of the picture (largest y)
 U_MAZE = ("#####", "#G..#", "###.#", "#S..#", "#####")
@@ -65,12 +66,9 @@ class PointMazeEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         super().__init__()
-        if reward_type not in ("sparse", "dense"):
-            raise ValueError(f"reward_type={reward_type!r}: expected 'sparse' or 'dense'")
+        check_point_mass_options(reward_type, render_mode)
         if not scale > 0:
             raise ValueError(f"scale={scale!r}: must be > 0")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
         rows = [str(r) for r in layout]
         if len({len(r) for r in rows}) != 1:
             raise ValueError(f"layout={layout!r}: every row must have the same length")
@@ -152,8 +150,7 @@ class PointMazeEnv(gym.Env):
         return self._obs(), {"is_success": False, "distance": self._distance() / self.cell}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
-        self._vel = self.damping * self._vel + self.accel * a
+        self._vel = point_mass_velocity(self._vel, action, self.damping, self.accel)
         pos = self._pos + self._vel
         if self.is_wall(pos):
             # slide along the wall: keep the axis whose move alone is free, stop the other

@@ -14,6 +14,30 @@ from gymnasium import spaces
 from sb3_hier.common.goals import GoalSpec
 
 
+def check_point_mass_options(reward_type: str, render_mode: str | None) -> None:
+    """The options every point-mass env shares (this one and :class:`~sb3_hier.envs.maze.PointMazeEnv`).
+
+    :param reward_type: ``"sparse"`` or ``"dense"``.
+    :param render_mode: ``None`` or ``"rgb_array"``.
+    """
+    if reward_type not in ("sparse", "dense"):
+        raise ValueError(f"reward_type={reward_type!r}: expected 'sparse' or 'dense'")
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
+
+
+def point_mass_velocity(velocity: np.ndarray, action: np.ndarray, damping: float, accel: float) -> np.ndarray:
+    """The point mass's velocity after one step: ``damping·v + accel·clip(a, −1, 1)`` (walls are the caller's).
+
+    :param velocity: the current velocity, ``(2,)``.
+    :param action: the action, clipped to [-1, 1]².
+    :param damping: velocity kept from one step to the next.
+    :param accel: velocity change per step at full action.
+    """
+    a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
+    return damping * velocity + accel * a
+
+
 class PointMassEnv(gym.Env):
     """A damped point mass in a walled square arena; the target lies far from the start.
 
@@ -50,14 +74,11 @@ class PointMassEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         super().__init__()
-        if reward_type not in ("sparse", "dense"):
-            raise ValueError(f"reward_type={reward_type!r}: expected 'sparse' or 'dense'")
+        check_point_mass_options(reward_type, render_mode)
         if horizon < 1:
             raise ValueError(f"horizon={horizon}: must be >= 1")
         if not 0 <= target_distance[0] <= target_distance[1] < arena:
             raise ValueError(f"target_distance={target_distance}: need 0 <= min <= max < arena={arena}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
         self.reward_type = reward_type
         self.horizon = int(horizon)
         self.success_radius = float(success_radius)
@@ -101,8 +122,7 @@ class PointMassEnv(gym.Env):
         return self._obs(), {"is_success": False, "distance": self._distance()}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
-        self._vel = self.damping * self._vel + self.accel * a
+        self._vel = point_mass_velocity(self._vel, action, self.damping, self.accel)
         pos = self._pos + self._vel
         hit = np.abs(pos) > self.arena
         self._pos = np.clip(pos, -self.arena, self.arena)

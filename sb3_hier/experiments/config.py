@@ -110,11 +110,17 @@ def config_file(algo: str, config: str | Path | None = None) -> Path:
     """The hyperparameter file: ``config`` if given, else ``<algo>.yml`` in :data:`DEFAULT_CONFIG_DIR`.
 
     :param algo: algorithm name.
-    :param config: path of a yml file, or None.
+    :param config: path of a yml file, or None; a missing ``zoo_configs/...`` path is looked up in the shipped configs.
     :raises ConfigError: when the file does not exist.
     """
     if config is not None:
         path = Path(config)
+        if not path.is_file() and not path.is_absolute() and path.parts[:1] == ("zoo_configs",):
+            # the repository-relative names the docs use (zoo_configs/table1/hsac.yml) also work outside a clone,
+            # from the copy a regular install ships
+            shipped = DEFAULT_CONFIG_DIR.joinpath(*path.parts[1:])
+            if shipped.is_file():
+                return shipped
         if not path.is_file():
             raise ConfigError(f"--config {str(path)!r}: no such file")
         return path

@@ -81,12 +81,11 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
     def _sac_levels(self) -> dict[str, nn.Module]:
         return {**super()._sac_levels(), "worker": self.policy.worker}
 
-    def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+    def _worker_log_likelihood(self, worker_input: th.Tensor, actions: th.Tensor) -> th.Tensor:
         if "worker" in self._fused_levels:
             poll = self._core_sharing.poll if self._core_sharing is not None else None
-            worker_obs = self.policy.hide_goal_dims_t(worker_obs)
-            return fused_log_likelihood(self.policy.worker, worker_obs, actions, poll)  # type: ignore[arg-type]
-        return super()._relabel_log_likelihood(worker_obs, actions)
+            return fused_log_likelihood(self.policy.worker, worker_input, actions, poll)  # type: ignore[arg-type]
+        return super()._worker_log_likelihood(worker_input, actions)
 
     def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
         update_target = (self._n_updates + step) % self.target_update_interval == 0

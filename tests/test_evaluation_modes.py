@@ -1,0 +1,140 @@
+"""Evaluation modes, the extra evaluation column, loading older zips, and the maze benchmark's statistics."""
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from stable_baselines3 import SAC
+
+from sb3_hier import HierarchicalSAC
+from sb3_hier.common.evaluation import evaluate_success
+
+ROOT = Path(__file__).resolve().parents[1]
+MAZE = "sb3_hier/PointUMaze-v0"
+
+
+def _tiny_hsac(**kwargs):
+    return HierarchicalSAC(
+        "MlpPolicy", MAZE, policy_kwargs={"net_arch": [16]}, learning_starts=50, batch_size=16, seed=0, **kwargs
+    )
+
+
+def test_evaluate_success_forwards_the_manager_mode_and_refuses_it_for_flat_models(monkeypatch):
+    model = _tiny_hsac().learn(120)
+    seen = []
+    predict = model.predict
+
+    def recording_predict(*args, **kwargs):
+        seen.append((kwargs.get("deterministic"), kwargs.get("manager_deterministic", "absent")))
+        return predict(*args, **kwargs)
+
+    monkeypatch.setattr(model, "predict", recording_predict)
+    evaluate_success(model, MAZE, n_episodes=1, manager_deterministic=False)
+    assert seen and set(seen) == {(True, False)}
+    seen.clear()
+    evaluate_success(model, MAZE, n_episodes=1)
+    assert set(seen) == {(True, "absent")}  # flat-model compatible call when the mode is not asked for
+    flat = SAC("MlpPolicy", MAZE, policy_kwargs={"net_arch": [16]}, seed=0)
+    with pytest.raises(TypeError, match="manager_deterministic"):
+        evaluate_success(flat, MAZE, n_episodes=1, manager_deterministic=False)
+
+
+def test_sampled_subgoals_differ_from_the_manager_mean():
+    model = _tiny_hsac().learn(120)
+    obs = np.zeros((1, 4), dtype=np.float32) + np.array([3.0, 3.0, 0.0, 0.0], dtype=np.float32)
+    start = np.array([True])
+    _, mean_state = model.predict(obs, episode_start=start, deterministic=True)
+    sampled = [model.predict(obs, episode_start=start, deterministic=True, manager_deterministic=False)[1] for _ in range(5)]
+    goals = np.stack([s.goal[0] for s in sampled])
+    assert not np.allclose(goals, mean_state.goal[0])
+    assert len({tuple(g) for g in goals.round(6)}) > 1
+
+
+def test_evaluation_csv_keeps_the_extra_column(tmp_path):
+    from sb3_hier.experiments.train import EVAL_COLUMNS, _write_evaluations, read_evaluations
+
+    base = {c: 1.0 for c in EVAL_COLUMNS}
+    rows = [{**base, "timesteps": 10.0}, {**base, "timesteps": 20.0, "success_rate_stochastic_manager": 0.5}]
+    _write_evaluations(tmp_path / "evaluations.csv", rows)
+    back = read_evaluations(tmp_path / "evaluations.csv")
+    assert back[1]["success_rate_stochastic_manager"] == 0.5
+    assert math.isnan(back[0]["success_rate_stochastic_manager"])  # a row written before the column existed
+    assert [r["timesteps"] for r in back] == [10.0, 20.0]
+
+
+def test_a_zip_with_manager_target_entropy_in_policy_kwargs_still_loads(tmp_path):
+    model = _tiny_hsac()
+    # what models saved before manager_target_entropy became an algorithm argument carry
+    model.policy_kwargs = {**model.policy_kwargs, "manager_target_entropy": -2.0}
+    model.save(tmp_path / "old")
+    loaded = HierarchicalSAC.load(tmp_path / "old")
+    assert loaded.manager_target_entropy == -2.0
+    assert loaded.policy.manager_ent_coef.target_entropy == -2.0
+    assert "manager_target_entropy" not in loaded.policy_kwargs
+
+
+def _maze_benchmark():
+    spec = importlib.util.spec_from_file_location("maze_benchmark", ROOT / "benchmarks" / "maze.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_maze_benchmark_statistics():
+    bench = _maze_benchmark()
+    mean, half = bench.ci95([0.0, 0.5, 1.0])
+    assert mean == pytest.approx(0.5)
+    assert half == pytest.approx(4.302652729911275 * 0.5 / math.sqrt(3))  # t(0.975, 2) · s / √n
+    assert bench.ci95([0.7]) == (0.7, 0.0)
+    rows = [
+        {"variant": "v", "algo": "hsac", "seed": s, "timesteps": t, "det_success": d, "stoch_success": d, "wall_s": 1.0}
+        for s, curve in ((0, [0.0, 0.9, 1.0]), (1, [0.0, 0.0, 0.8]))
+        for t, d in zip((100, 200, 300), curve)
+    ]
+    result = bench.summarise(rows)["v"]
+    assert result["steps_to_90_det"] == {0: 200, 1: None}
+    assert result["final_timesteps"] == 300 and result["final_det_success"][0] == pytest.approx(0.9)
+    assert bench.parse_variant('x=hsac:{"goal_range": 2.0}') == ("x", "hsac", {"goal_range": 2.0})
+    with pytest.raises(ValueError, match="not a preset"):
+        bench.parse_variant("nope")
+    table = bench.markdown_table(json.loads(json.dumps(bench.summarise(rows))))
+    assert "| v | 2 | 300 | 0.90 ± " in table and "0.2k, —" in table
+
+
+@pytest.mark.slow
+def test_maze_benchmark_runs_resumes_and_skips_finished_runs(tmp_path):
+    import subprocess
+    import sys
+
+    cmd = [
+        sys.executable, str(ROOT / "benchmarks" / "maze.py"), "--env", MAZE, "--variants", "hsac", "sac",
+        "--seeds", "0", "--timesteps", "200", "--eval-freq", "100", "--eval-episodes", "1",
+        "--learning-starts", "50", "--net-arch", "8", "--out", str(tmp_path),
+    ]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rows = [json.loads(line) for line in (tmp_path / "runs" / "hsac_0.jsonl").read_text().splitlines()]
+    assert [r["timesteps"] for r in rows] == [100, 200] and {"det_success", "stoch_success", "smgr_success"} <= set(rows[0])
+    assert "smgr_success" not in json.loads((tmp_path / "runs" / "sac_0.jsonl").read_text().splitlines()[0])
+    assert not (tmp_path / "runs" / "hsac_0.pkl").exists()  # finished: the resume buffer is dropped
+    # a finished run is skipped: a second call appends nothing
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0
+    assert len((tmp_path / "runs" / "hsac_0.jsonl").read_text().splitlines()) == 2
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary["results"]) == {"hsac", "sac"} and (tmp_path / "curves.png").exists()
+
+
+def test_repository_config_names_resolve_outside_a_clone(tmp_path, monkeypatch):
+    from sb3_hier.experiments import config as cfg
+
+    monkeypatch.chdir(tmp_path)  # no zoo_configs/ here: the shipped copy must answer
+    path = cfg.config_file("hsac", "zoo_configs/table1/hsac.yml")
+    assert path == cfg.DEFAULT_CONFIG_DIR / "table1" / "hsac.yml" and path.is_file()
+    with pytest.raises(cfg.ConfigError, match="no such file"):
+        cfg.config_file("hsac", "zoo_configs/table1/nope.yml")
+    with pytest.raises(cfg.ConfigError, match="no such file"):
+        cfg.config_file("hsac", "elsewhere/hsac.yml")
