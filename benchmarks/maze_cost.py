@@ -30,12 +30,15 @@ def main() -> None:
     from sb3_hier import HierarchicalSAC
 
     th.set_num_threads(1)
-    common = {"learning_starts": 200, "seed": 0, "policy_kwargs": {"net_arch": args.net_arch}}
+
+    def common() -> dict:  # a fresh dict each time: SB3 adds its own keys to policy_kwargs in place
+        return {"learning_starts": 200, "seed": 0, "policy_kwargs": {"net_arch": list(args.net_arch)}}
+
     table1 = {"manager_gradient_steps": -1, "manager_learning_rate": 1e-4}
     makers = {
-        "sac": lambda: SAC("MlpPolicy", args.env, **common),
-        "hsac-table1-schedule": lambda: HierarchicalSAC("MlpPolicy", args.env, **common, **table1),
-        "hsac": lambda: HierarchicalSAC("MlpPolicy", args.env, **common),
+        "sac": lambda: SAC("MlpPolicy", args.env, **common()),
+        "hsac-table1-schedule": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), **table1),
+        "hsac": lambda: HierarchicalSAC("MlpPolicy", args.env, **common()),
     }
     result = {}
     for name, make in makers.items():

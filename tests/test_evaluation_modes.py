@@ -138,3 +138,15 @@ def test_repository_config_names_resolve_outside_a_clone(tmp_path, monkeypatch):
         cfg.config_file("hsac", "zoo_configs/table1/nope.yml")
     with pytest.raises(cfg.ConfigError, match="no such file"):
         cfg.config_file("hsac", "elsewhere/hsac.yml")
+
+
+def test_manager_schedule_cost_benchmark_reports_all_three_with_the_sb3_ratio():
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "maze_cost.py"), "--env", MAZE, "--net-arch", "8", "--steps", "5"]
+    proc = subprocess.run([*cmd, "--repeats", "1"], capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(proc.stdout.splitlines()[0])
+    assert set(result["ms_cpu_per_step"]) == {"sac", "hsac-table1-schedule", "hsac"}
+    assert all(v > 0 for v in result["ms_cpu_per_step"].values()) and "1.00x SB3 SAC" in proc.stdout
