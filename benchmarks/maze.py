@@ -46,7 +46,9 @@ def parse_variant(text: str) -> tuple[str, str, dict[str, Any]]:
     return name, algo, json.loads(kwargs or "{}")
 
 
-def make_model(algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common: dict[str, Any]) -> Any:
+def make_model(
+    algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common: dict[str, Any], env_kwargs: dict[str, Any] | None = None
+) -> Any:
     import gymnasium as gym
     import numpy as np
     from stable_baselines3 import DDPG, SAC
@@ -56,7 +58,7 @@ def make_model(algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common
 
     policy_kwargs = {**common.get("policy_kwargs", {}), **kwargs.get("policy_kwargs", {})}
     kwargs = {**common, **kwargs, "policy_kwargs": policy_kwargs, "seed": seed}
-    env = gym.make(env_id)
+    env = gym.make(env_id, **(env_kwargs or {}))
     policy = "MultiInputPolicy" if isinstance(env.observation_space, gym.spaces.Dict) else "MlpPolicy"
     if algo == "hsac":
         return HierarchicalSAC(policy, env, **kwargs)
@@ -73,6 +75,7 @@ def make_model(algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common
 
 
 def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[str, Any]) -> list[dict[str, Any]]:
+    import gymnasium as gym
     import torch as th
     from stable_baselines3 import DDPG, SAC
 
@@ -93,13 +96,15 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
         "buffer_size": args["timesteps"],
         "verbose": 0,
     }
+    env_kwargs = args.get("env_kwargs") or {}
+    eval_env = gym.make(args["env"], **env_kwargs)
     classes = {"hsac": HierarchicalSAC, "hddpg": HierarchicalDDPG, "sac": SAC, "ddpg": DDPG}
     if rows and ckpt.with_suffix(".zip").exists() and ckpt.with_suffix(".pkl").exists():
-        model = classes[algo].load(ckpt.with_suffix(".zip"), env=make_model(algo, args["env"], seed, kwargs, common).env)
+        model = classes[algo].load(ckpt.with_suffix(".zip"), env=make_model(algo, args["env"], seed, kwargs, common, env_kwargs).env)
         model.load_replay_buffer(ckpt.with_suffix(".pkl"))
         rows = [r for r in rows if r["timesteps"] <= model.num_timesteps]
     else:  # fresh (a finished run asked for more steps starts again: its buffer was not kept)
-        model, rows = make_model(algo, args["env"], seed, kwargs, common), []
+        model, rows = make_model(algo, args["env"], seed, kwargs, common, env_kwargs), []
         log.unlink(missing_ok=True)
     wall = rows[-1]["wall_s"] if rows else 0.0
     while model.num_timesteps < args["timesteps"]:
@@ -112,7 +117,7 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
         if algo in ("hsac", "hddpg"):
             modes.append(("smgr", True, False))  # sampled sub-goals, deterministic worker
         for mode, deterministic, manager_deterministic in modes:
-            result = evaluate_success(model, args["env"], args["eval_episodes"], 10_000, deterministic, manager_deterministic)
+            result = evaluate_success(model, eval_env, args["eval_episodes"], 10_000, deterministic, manager_deterministic)
             row[f"{mode}_success"] = result["success_rate"]
             row[f"{mode}_return"] = round(result["mean_return"], 2)
         row["train_success"] = round(sum(model.ep_success_buffer) / max(len(model.ep_success_buffer), 1), 3)
@@ -214,6 +219,7 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="sb3_hier/PointUMaze-v0")
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help='JSON kwargs of gym.make, e.g. \'{"horizon": 50}\'')
     parser.add_argument("--variants", nargs="+", default=["sac", "hsac"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--timesteps", type=int, default=50_000)
@@ -250,7 +256,8 @@ def main() -> None:
     }
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
     (args.out / "summary.md").write_text(markdown_table(summary["results"]))
-    plot(rows, args.out / "curves.png", f"{args.env}, nets {args.net_arch}")
+    env_text = args.env + (f" {json.dumps(args.env_kwargs)}" if args.env_kwargs else "")
+    plot(rows, args.out / "curves.png", f"{env_text}, nets {args.net_arch}")
     print(json.dumps(summary["results"], indent=2))
 
 

@@ -63,7 +63,9 @@ class Reach(ManipulationEnv):
     :param target_high: upper corner of the target box relative to the table-top centre, metres.
     :param success_threshold: success radius around the target, metres.
     :param reward_scale: scale of the reward (the maximum per-step reward); ``None`` leaves it unnormalised.
-    :param reward_shaping: dense ``1 − tanh(10 d)`` reward if True, sparse success reward if False.
+    :param reward_shaping: dense ``1 − tanh(k d)`` reward if True, sparse success reward if False.
+    :param distance_scale: ``k`` of the shaped reward, 1/m: 10 (robosuite's reaching term) is nearly flat beyond
+        0.2 m; a smaller ``k`` keeps a slope across the whole target box.
     :param kwargs: every other robosuite ``ManipulationEnv`` argument (controller, renderer, horizon, seed, …).
     """
 
@@ -77,6 +79,7 @@ class Reach(ManipulationEnv):
         success_threshold: float = 0.05,
         reward_scale: float | None = 1.0,
         reward_shaping: bool = False,
+        distance_scale: float = 10.0,
         use_object_obs: bool = True,
         **kwargs: Any,
     ) -> None:
@@ -90,6 +93,9 @@ class Reach(ManipulationEnv):
         if success_threshold <= 0:
             raise ValueError(f"success_threshold={success_threshold}: must be > 0 (metres)")
         self.success_threshold = float(success_threshold)
+        if isinstance(distance_scale, bool) or not isinstance(distance_scale, (int, float)) or not distance_scale > 0:
+            raise ValueError(f"distance_scale={distance_scale!r}: must be a number > 0 (1/m)")
+        self.distance_scale = float(distance_scale)
         self.reward_scale = reward_scale
         self.reward_shaping = reward_shaping
         self.use_object_obs = use_object_obs
@@ -149,7 +155,7 @@ class Reach(ManipulationEnv):
         return float(np.linalg.norm(self._eef_pos() - self.target_pos))
 
     def reward(self, action: np.ndarray | None = None) -> float:
-        """1 on success, else ``1 − tanh(10 d)`` when shaped (0 when sparse), times ``reward_scale``.
+        """1 on success, else ``1 − tanh(k d)`` (``k = distance_scale``) when shaped (0 when sparse), times ``reward_scale``.
 
         :param action: unused.
         """
@@ -157,7 +163,7 @@ class Reach(ManipulationEnv):
         if d < self.success_threshold:
             reward = 1.0
         elif self.reward_shaping:
-            reward = 1.0 - float(np.tanh(10.0 * d))
+            reward = 1.0 - float(np.tanh(self.distance_scale * d))
         else:
             reward = 0.0
         if self.reward_scale is not None:
