@@ -284,6 +284,44 @@ def test_evaluate_robustness_plot_package_load(swept, tmp_path, capsys):
     np.testing.assert_array_equal(a1, a2)
 
 
+def test_robustness_noise_column_reuses_old_force_cache_and_skips_the_expert(swept, tmp_path, capsys):
+    import shutil
+
+    from sb3_hier.experiments.evaluate import evaluate
+
+    run = tmp_path / "run"
+    shutil.copytree(run_dir(swept, "hsac", ENV, 0), run)
+    (run / "robustness.json").unlink(missing_ok=True)
+    # a cache written before the noise/friction columns: its force-only key must still be read (not re-evaluated)
+    old_key = "force=0.0|episodes=3|seed=10000|deterministic=True"
+    sentinel = {"force": 0.0, "success_rate": 0.5, "mean_return": 123.0, "mean_length": 7.0, "episodes": 3}
+    (run / "robustness.json").write_text(json.dumps({old_key: sentinel}))
+    rob = tmp_path / "rob"
+    argv = ["robustness", str(run), "--force", "0", "--noise", "5", "--episodes", "3", "--expert", "--out", str(rob)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    rows = {r["perturbation"]: r for r in _csv(rob / "robustness_runs.csv")}
+    assert list(rows) == ["0 N", "noise 5"]
+    assert float(rows["0 N"]["mean_return"]) == 123.0 and rows["0 N"]["noise"] == "0.0" and rows["0 N"]["friction"] == ""
+    # the noise cell is SensorNoise(5) at 0 N: the same as `evaluate --noise 5`, other than without noise
+    noisy = evaluate(run, episodes=3, noise=5.0)[0]["mean_return"]
+    assert float(rows["noise 5"]["mean_return"]) == pytest.approx(noisy) and float(rows["noise 5"]["noise"]) == 5.0
+    assert noisy != pytest.approx(evaluate(run, episodes=3)[0]["mean_return"])
+    cache = json.loads((run / "robustness.json").read_text())
+    assert cache[old_key] == sentinel and set(cache) == {old_key, old_key + "|noise=5.0"}
+    agg = _csv(rob / "robustness.csv")
+    assert [a["perturbation"] for a in agg] == ["0 N", "noise 5"] and agg[1]["noise"] == "5.0"
+    md = (rob / "robustness.md").read_text()
+    assert "| algorithm | 0 N | noise 5 |" in md and "| hsac |" in md and "| expert |" not in md
+    # the point mass is no Panda env: no expert row, and the reason is printed and kept under the table
+    assert f"no expert row for {ENV}: ScriptedExpert needs a PandaEnv" in out and "Note: no expert row" in md
+    # a reversed friction range is refused before anything is evaluated, naming the argument
+    with pytest.raises(SystemExit):
+        main(["robustness", str(run), "--friction", "1.5-0.5", "--out", str(tmp_path / "bad")])
+    assert "--friction '1.5-0.5': expected LOW-HIGH with 0 < LOW <= HIGH" in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+
+
 def test_robustness_markdown_gives_no_interval_for_one_seed():
     from sb3_hier.experiments.robustness import markdown_table
 
@@ -292,3 +330,19 @@ def test_robustness_markdown_gives_no_interval_for_one_seed():
     assert "50.0 (1 seed)" in one and "±" not in one.splitlines()[-1]
     two = markdown_table([{**row, "n_seeds": 2, "success_ci95": 0.1}])
     assert "50.0 ± 10.0" in two
+
+
+def test_robustness_markdown_orders_columns_and_puts_the_expert_last():
+    from sb3_hier.experiments.robustness import aggregate, markdown_table
+
+    base = {"env": "e", "seed": 0, "run": "r", "mean_return": 1.0, "mean_length": 1.0, "episodes": 1}
+    cells = [{"force": 5.0}, {"force": 0.0, "friction": "0.5-1.5"}, {"force": 0.0, "noise": 0.01}, {"force": 0.0}]
+    rows = [{**base, "algo": algo, "success_rate": 0.5, **c} for algo in ("sac", "expert", "ddpg") for c in cells]
+    md = markdown_table(aggregate(rows))
+    assert "| algorithm | 0 N | 5 N | noise 0.01 | friction 0.5-1.5 |" in md
+    assert [line.split("|")[1].strip() for line in md.splitlines() if line.startswith("| ") and "---" not in line][1:] == [
+        "ddpg",
+        "sac",
+        "expert",
+    ]
+    assert "(1 seed)" in md and "expert: the scripted OSC policy" in md and "SensorNoise std" in md

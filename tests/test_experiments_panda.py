@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import gymnasium as gym
 import pytest
 
 from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.envs.experts import ScriptedExpert
 from sb3_hier.experiments.evaluate import evaluate, load_model
 from sb3_hier.experiments.package import package
 from sb3_hier.experiments.robustness import robustness
@@ -43,3 +45,44 @@ def test_robustness_table_and_package_on_panda(reach_run, tmp_path):
     cached = json.loads((reach_run / "robustness.json").read_text())
     assert len(cached) == 4  # 0 and 15 from robustness, 5 and 10 added by package
     assert pkg["config"]["env_kwargs"] == {"controller": "OSC_POSE", "horizon": 20}
+
+
+def test_robustness_noise_friction_columns_and_expert_row_on_panda(reach_run, tmp_path):
+    run = tmp_path / "run"  # a copy, so that the cache of reach_run stays as the test above expects
+    shutil.copytree(reach_run, run)
+    (run / "robustness.json").unlink(missing_ok=True)
+    res = robustness([run], tmp_path / "rob", forces=[0], noises=[0.5], frictions=["0.5-1.5"], episodes=1, expert=True)
+    md = res["markdown"]
+    assert "| algorithm | 0 N | noise 0.5 | friction 0.5-1.5 |" in md
+    assert md.rstrip().splitlines()[-1].startswith("| expert |") and "scripted OSC policy" in md and not res["notes"]
+    cells = {(r["algo"], r["perturbation"]): r for r in res["rows"]}
+    assert len(cells) == 6 and all(r["episodes"] == 1 for r in res["rows"])
+    # the run's cells come from the wrappers `evaluate` builds for --noise / --friction
+    model, _ = load_model(run)
+    for label, kw in (("0 N", {}), ("noise 0.5", {"noise": 0.5}), ("friction 0.5-1.5", {"friction": (0.5, 1.5)})):
+        ref = evaluate(run, episodes=1, model=model, **kw)[0]
+        assert cells[("sac", label)]["mean_return"] == pytest.approx(ref["mean_return"]), label
+    assert cells[("sac", "noise 0.5")]["mean_return"] != pytest.approx(cells[("sac", "0 N")]["mean_return"])
+    assert cells[("sac", "friction 0.5-1.5")]["friction"] == "0.5-1.5"
+    assert set(json.loads((run / "robustness.json").read_text())) == {
+        "force=0.0|episodes=1|seed=10000|deterministic=True",
+        "force=0.0|episodes=1|seed=10000|deterministic=True|noise=0.5",
+        "force=0.0|episodes=1|seed=10000|deterministic=True|friction=0.5-1.5",
+    }
+    # the expert row: ScriptedExpert on the run's env kwargs (OSC_POSE, horizon 20), the same seeded episode
+    env = gym.make(ENV, controller="OSC_POSE", horizon=20)
+    plain = evaluate_success(ScriptedExpert(env), env, 1, seed=10_000)
+    env.close()
+    assert cells[("expert", "0 N")]["mean_return"] == pytest.approx(plain["mean_return"])
+    assert cells[("expert", "noise 0.5")]["mean_return"] != pytest.approx(plain["mean_return"])
+    assert "expert" in {a["algo"] for a in res["aggregate"]}
+
+
+def test_robustness_skips_the_expert_row_for_joint_torque(tmp_path, capsys):
+    run = tmp_path / "jt"
+    train("sac", ENV, run, timesteps=20, hparams=["policy_kwargs=dict(net_arch=[16])", "learning_starts=10", "batch_size=8"],
+          env_kwargs={"controller": "JOINT_TORQUE", "horizon": 10}, eval_freq=0, eval_episodes=1)  # fmt: skip
+    res = robustness([run], tmp_path / "rob", forces=[0], episodes=1, expert=True)
+    assert {r["algo"] for r in res["rows"]} == {"sac"} and "| expert |" not in res["markdown"]
+    reason = f"no expert row for {ENV}: controller='JOINT_TORQUE'"
+    assert reason in capsys.readouterr().out and reason in res["markdown"] and len(res["notes"]) == 1

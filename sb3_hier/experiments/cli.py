@@ -131,7 +131,8 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 
     _threads(args)
     res = robustness(args.runs, args.out, args.force, args.episodes, args.seed, not args.stochastic,
-                     _kv(args.env_kwarg, "--env-kwarg"), verbose=True)  # fmt: skip
+                     _kv(args.env_kwarg, "--env-kwarg"), verbose=True, noises=args.noise, frictions=args.friction,
+                     expert=args.expert)  # fmt: skip
     print(res["markdown"])
     print("written " + ", ".join(map(str, res["files"])))
     return 0
@@ -225,13 +226,24 @@ def add_commands(sub: Any) -> None:
     e.add_argument("--threads", type=int, default=1)
     e.set_defaults(func=cmd_evaluate)
 
-    r = sub.add_parser("robustness", help="Table 2: success %% per algorithm and force, mean and 95%% CI over seeds")
+    r = sub.add_parser("robustness", help="Table 2: success %% per algorithm and perturbation, mean and 95%% CI over seeds",
+                       description="Table 2: every run in every column (force levels, then sensor-noise stds and "
+                       "friction ranges at 0 N) on the same seeded episodes; mean and 95% CI over seeds. Per-run results "
+                       "are cached in each run's robustness.json.")  # fmt: skip
     r.add_argument("runs", nargs="+", help="run folders or sweep roots")
     r.add_argument("--out", required=True, help="folder for robustness.csv / robustness.md / robustness_runs.csv")
-    r.add_argument("--force", type=float, nargs="+", default=[0.0, 5.0, 10.0, 15.0])
-    r.add_argument("--episodes", type=int, default=10)
-    r.add_argument("--seed", type=int, default=10_000)
-    r.add_argument("--stochastic", action="store_true")
+    r.add_argument("--force", type=float, nargs="+", default=[0.0, 5.0, 10.0, 15.0], metavar="N",
+                   help="ForceDisturbance magnitudes in N, one column each (default: 0 5 10 15)")  # fmt: skip
+    r.add_argument("--noise", type=float, nargs="+", default=[], metavar="STD",
+                   help="SensorNoise stds on every observation entry, one column each at 0 N, e.g. 0.01 0.05")  # fmt: skip
+    r.add_argument("--friction", nargs="+", default=[], metavar="LOW-HIGH",
+                   help="FrictionRandomization scale ranges, 0 < LOW <= HIGH, a column each at 0 N, e.g. 0.5-1.5")  # fmt: skip
+    r.add_argument("--expert", action="store_true",
+                   help="add a row for the scripted OSC expert (ScriptedExpert) on the env and env kwargs of each env's "
+                   "first run, same episodes, every column; skipped with a note for JOINT_TORQUE, non-Panda envs")  # fmt: skip
+    r.add_argument("--episodes", type=int, default=10, help="episodes per run and column")
+    r.add_argument("--seed", type=int, default=10_000, help="seed of the first episode (episode k: SEED + k)")
+    r.add_argument("--stochastic", action="store_true", help="sample the runs' actions instead of the deterministic ones")
     r.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--threads", type=int, default=1)
     r.set_defaults(func=cmd_robustness)

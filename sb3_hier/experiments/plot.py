@@ -132,9 +132,14 @@ def read_csv(path: str | Path) -> list[dict[str, Any]]:
 def plot_robustness(agg: Sequence[dict[str, Any]], path: str | Path) -> Path:
     """Success % vs force per algorithm (mean across seeds, 95 % CI error bars), one panel per env.
 
+    Only the force columns are drawn (the noise and friction columns of the table are not on the force axis).
+
     :param agg: rows of ``robustness.csv`` (from :func:`sb3_hier.experiments.robustness.aggregate`).
     :param path: PNG file.
     """
+    from sb3_hier.experiments.robustness import Perturbation
+
+    agg = [r for r in agg if (c := Perturbation.from_row(r)).noise == 0 and c.friction is None]
     plt = _pyplot()
     envs = sorted({r["env"] for r in agg})
     fig, axes = plt.subplots(1, len(envs), figsize=(5.5 * len(envs), 3.8), squeeze=False)
