@@ -100,7 +100,8 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
     eval_env = gym.make(args["env"], **env_kwargs)
     classes = {"hsac": HierarchicalSAC, "hddpg": HierarchicalDDPG, "sac": SAC, "ddpg": DDPG}
     if rows and ckpt.with_suffix(".zip").exists() and ckpt.with_suffix(".pkl").exists():
-        model = classes[algo].load(ckpt.with_suffix(".zip"), env=make_model(algo, args["env"], seed, kwargs, common, env_kwargs).env)
+        env = make_model(algo, args["env"], seed, kwargs, common, env_kwargs).env
+        model = classes[algo].load(ckpt.with_suffix(".zip"), env=env)
         model.load_replay_buffer(ckpt.with_suffix(".pkl"))
         rows = [r for r in rows if r["timesteps"] <= model.num_timesteps]
     else:  # fresh (a finished run asked for more steps starts again: its buffer was not kept)
