@@ -220,7 +220,7 @@ def plot(rows: list[dict[str, Any]], path: Path, title: str) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="sb3_hier/PointUMaze-v0")
-    parser.add_argument("--env-kwargs", type=json.loads, default={}, help='JSON kwargs of gym.make, e.g. \'{"horizon": 50}\'')
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON kwargs of gym.make, e.g. '{\"horizon\": 50}'")
     parser.add_argument("--variants", nargs="+", default=["sac", "hsac"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--timesteps", type=int, default=50_000)
