@@ -16,6 +16,7 @@ from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import mean_ci
 from sb3_hier.experiments.package import load_packaged
+from sb3_hier.experiments.plot import learning_curves
 from sb3_hier.experiments.sweep import run_dir, sweep
 from sb3_hier.experiments.train import read_evaluations, train
 
@@ -161,6 +162,12 @@ def test_train_writes_the_run_folder(tmp_path, capsys):
     # the final evaluation is reproducible from the saved model
     again = evaluate_success(model, __import__("gymnasium").make(ENV, horizon=40), 2, seed=10_000)
     assert again["mean_return"] == pytest.approx(evals[-1]["mean_return"])
+    # the stochastic figure is recorded beside the deterministic one, from sampled actions
+    sampled = evaluate_success(model, __import__("gymnasium").make(ENV, horizon=40), 2, seed=10_000, deterministic=False)
+    assert 0.0 <= evals[-1]["success_rate_stochastic"] <= 1.0 and "success_rate_stochastic_manager" in evals[-1]
+    assert sampled["mean_return"] != pytest.approx(again["mean_return"])
+    curves = learning_curves([out])
+    assert curves[-1]["stochastic_success_mean"] == evals[-1]["success_rate_stochastic"]
     # a second identical call skips
     capsys.readouterr()
     assert main(argv) == 0

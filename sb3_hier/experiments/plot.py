@@ -20,7 +20,20 @@ from sb3_hier.experiments.common import EVAL_FILE, find_runs, mean_ci, read_run
 from sb3_hier.experiments.evaluate import write_rows
 from sb3_hier.experiments.train import read_evaluations
 
-CURVE_COLUMNS = ["env", "algo", "timesteps", "n_seeds", "success_mean", "success_ci95", "return_mean", "return_ci95"]
+CURVE_COLUMNS = [
+    "env",
+    "algo",
+    "timesteps",
+    "n_seeds",
+    "success_mean",
+    "success_ci95",
+    "return_mean",
+    "return_ci95",
+    "stochastic_success_mean",
+    "stochastic_success_ci95",
+]
+#: evaluations.csv column -> prefix of its curve columns (a column a run lacks gives NaN there)
+_CURVE_KEYS = {"success_rate": "success", "mean_return": "return", "success_rate_stochastic": "stochastic_success"}
 
 
 def learning_curves(runs: Sequence[str | Path]) -> list[dict[str, Any]]:
@@ -42,29 +55,24 @@ def learning_curves(runs: Sequence[str | Path]) -> list[dict[str, Any]]:
     for (env, algo), series in sorted(groups.items()):
         grid = np.unique(np.concatenate([[r["timesteps"] for r in s] for s in series]))
         per_run = {}
-        for key in ("success_rate", "mean_return"):
+        for key in _CURVE_KEYS:
             mat = np.full((len(series), grid.size), np.nan)
             for i, s in enumerate(series):
                 t = np.array([r["timesteps"] for r in s])
-                y = np.array([r[key] for r in s])
+                y = np.array([r.get(key, np.nan) for r in s])
                 inside = (grid >= t.min()) & (grid <= t.max())
                 mat[i, inside] = np.interp(grid[inside], t, y)
             per_run[key] = mat
         for j, t in enumerate(grid):
-            s_mean, s_ci = mean_ci(per_run["success_rate"][:, j])
-            r_mean, r_ci = mean_ci(per_run["mean_return"][:, j])
-            rows.append(
-                {
-                    "env": env,
-                    "algo": algo,
-                    "timesteps": int(t),
-                    "n_seeds": int(np.isfinite(per_run["success_rate"][:, j]).sum()),
-                    "success_mean": s_mean,
-                    "success_ci95": s_ci,
-                    "return_mean": r_mean,
-                    "return_ci95": r_ci,
-                }
-            )
+            row: dict[str, Any] = {
+                "env": env,
+                "algo": algo,
+                "timesteps": int(t),
+                "n_seeds": int(np.isfinite(per_run["success_rate"][:, j]).sum()),
+            }
+            for key, prefix in _CURVE_KEYS.items():
+                row[f"{prefix}_mean"], row[f"{prefix}_ci95"] = mean_ci(per_run[key][:, j])
+            rows.append(row)
     return rows
 
 
@@ -80,6 +88,9 @@ def _pyplot() -> Any:
 
 def plot_learning_curves(rows: Sequence[dict[str, Any]], path: str | Path, title: str | None = None) -> Path:
     """Success (left) and return (right) vs env steps, one row of panels per env, one line per algorithm.
+
+    Solid lines are the deterministic policy (mean ± 95 % CI band); dashed lines, where the runs recorded it, the
+    stochastic policy's success.
 
     :param rows: from :func:`learning_curves`.
     :param path: PNG file.
@@ -98,6 +109,10 @@ def plot_learning_curves(rows: Sequence[dict[str, Any]], path: str | Path, title
                 ci = np.array([r[f"{key}_ci95"] for r in rs])
                 (line,) = ax.plot(t, m, label=f"{algo} ({n} seeds)", linewidth=1.8)
                 ax.fill_between(t, m - ci, m + ci, color=line.get_color(), alpha=0.2, linewidth=0)
+                if key == "success" and np.isfinite([r["stochastic_success_mean"] for r in rs]).any():
+                    # the stochastic policy (what training runs) beside the deterministic one users ship
+                    ax.plot(t, [r["stochastic_success_mean"] for r in rs], linestyle="--", linewidth=1.2,
+                            color=line.get_color(), label=f"{algo}, stochastic")  # fmt: skip
                 ax.set_xlabel("env steps")
                 ax.set_ylabel(label)
                 ax.set_title(env, fontsize=10)

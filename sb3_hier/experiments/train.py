@@ -115,6 +115,7 @@ class SuccessEvalCallback(BaseCallback):
     :param n_episodes: episodes per evaluation.
     :param seed: seed of the first evaluation episode.
     :param deterministic: deterministic actions.
+    :param stochastic: also evaluate with sampled actions (column ``success_rate_stochastic``).
     :param checkpoint: write ``checkpoint/`` after each evaluation.
     :param rows: evaluations so far (when resuming).
     :param on_evaluation: called with each new row (e.g. a tuner's pruning hook; it may raise to stop).
@@ -128,6 +129,7 @@ class SuccessEvalCallback(BaseCallback):
         n_episodes: int,
         seed: int,
         deterministic: bool = True,
+        stochastic: bool = True,
         checkpoint: bool = True,
         rows: list[dict[str, float]] | None = None,
         on_evaluation: Callable[[dict[str, float]], None] | None = None,
@@ -140,6 +142,7 @@ class SuccessEvalCallback(BaseCallback):
         self.n_episodes = n_episodes
         self.seed = seed
         self.deterministic = deterministic
+        self.stochastic = stochastic
         self.checkpoint = checkpoint
         self.rows = list(rows or [])
         self.on_evaluation = on_evaluation
@@ -169,6 +172,10 @@ class SuccessEvalCallback(BaseCallback):
             "episodes": float(self.n_episodes),
             "wall_seconds": round(time.perf_counter() - self._start, 2),
         }
+        if self.stochastic and self.deterministic:
+            # what the policy does while it trains (sampled actions at both levels), beside what users ship
+            sampled = evaluate_success(self.model, self._env, self.n_episodes, seed=self.seed, deterministic=False)
+            row["success_rate_stochastic"] = sampled["success_rate"]
         if hasattr(getattr(self.model, "policy", None), "manager"):
             # the manager's mode alone: sampled sub-goals, deterministic worker (training succeeding while the
             # deterministic evaluation fails points at the manager's mean goal)
@@ -180,8 +187,9 @@ class SuccessEvalCallback(BaseCallback):
             self.logger.record("eval/success_rate", row["success_rate"])
             self.logger.record("eval/mean_reward", row["mean_return"])
             self.logger.record("eval/mean_ep_length", row["mean_length"])
-            if "success_rate_stochastic_manager" in row:
-                self.logger.record("eval/success_rate_stochastic_manager", row["success_rate_stochastic_manager"])
+            for key in ("success_rate_stochastic", "success_rate_stochastic_manager"):
+                if key in row:
+                    self.logger.record(f"eval/{key}", row[key])
             self.logger.dump(self.num_timesteps)
         if self.verbose:
             print(f"eval @ {self.num_timesteps}: success {row['success_rate']:.2f}, return {row['mean_return']:.2f}")
