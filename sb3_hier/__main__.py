@@ -1,7 +1,10 @@
 """Command line of sb3_hier: ``sb3-hier <command>`` or ``python -m sb3_hier <command>``.
 
-``quickstart`` is the main job on a small embedded default: train HierarchicalSAC briefly on Panda Reach
-(or any registered env), evaluate it, save the zip, and print where everything went. The experiment verbs
+``quickstart`` is the main job on a small embedded default: train HierarchicalSAC on Panda Reach (or any
+registered env) with the settings of ``zoo_configs/``, evaluating the deterministic and the stochastic policy as it
+learns, then print the learning curve as a table, write it as ``learning_curve.png`` and save the model. It is
+``sb3-hier train`` with a short budget, so its run folder is like any other (resumable, readable by ``sb3-hier
+evaluate / robustness / plot``). The experiment verbs
 ``train``, ``evaluate``, ``robustness``, ``plot``, ``plot-subgoals``, ``sweep`` and ``package`` live in
 :mod:`sb3_hier.experiments` (see docs/experiments.md).
 """
@@ -11,58 +14,82 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 DEFAULT_ENV = "sb3_hier/PandaReach-v0"
+#: the quickstart's budget: enough for the Reach settings of zoo_configs/ to learn (docs/benchmarks.md §3)
+QUICKSTART_TIMESTEPS = 15_000
 
 
 def quickstart(args: argparse.Namespace) -> int:
-    import torch as th
+    from sb3_hier.experiments.plot import learning_curves, plot_learning_curves
+    from sb3_hier.experiments.train import train
 
-    from sb3_hier import HierarchicalDDPG, HierarchicalSAC
-    from sb3_hier.common.evaluation import evaluate_success
-
-    if args.threads:
-        th.set_num_threads(args.threads)
-    algo = {"hsac": HierarchicalSAC, "hddpg": HierarchicalDDPG}[args.algo]
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    print(f"Training {algo.__name__} on {args.env} for {args.timesteps} steps (seed {args.seed}) ...", flush=True)
-    model = algo("MlpPolicy", args.env, seed=args.seed, verbose=args.verbose, learning_starts=min(1000, args.timesteps // 4))
-    start = time.perf_counter()
-    model.learn(args.timesteps, progress_bar=args.progress_bar)
-    train_s = time.perf_counter() - start
-    model_path = out / "model.zip"
-    model.save(model_path)
-    result = evaluate_success(model, args.env, args.eval_episodes, seed=10_000 + args.seed)
-    result.update(
-        env=args.env,
-        algo=args.algo,
+    print(
+        f"Training {args.algo} on {args.env} for {args.timesteps} steps (seed {args.seed}, settings: "
+        f"{args.config or f'zoo_configs/{args.algo}.yml'}), evaluating every {args.eval_freq} steps on "
+        f"{args.eval_episodes} fixed episodes; run folder {out}/",
+        flush=True,
+    )
+    result = train(
+        args.algo,
+        args.env,
+        out,
         timesteps=args.timesteps,
         seed=args.seed,
-        train_seconds=round(train_s, 1),
-        steps_per_second=round(args.timesteps / train_s, 1),
+        config=args.config,
+        eval_freq=args.eval_freq,
+        eval_episodes=args.eval_episodes,
+        progress_bar=not args.no_progress_bar,
+        verbose=args.verbose,
+        threads=args.threads,
     )
-    (out / "results.json").write_text(json.dumps(result, indent=2))
-    print(json.dumps(result, indent=2))
-    print(f"Model saved to {model_path}; load it with {algo.__name__}.load({str(model_path)!r})")
+    if result.skipped:
+        print(f"{out} already holds this finished run (delete the folder or pass --out to train again).")
+    curve = plot_learning_curves(
+        learning_curves([out]), out / "learning_curve.png", f"sb3-hier quickstart: {args.algo} on {args.env}"
+    )
+    rows = result.evaluations
+    print(f"\n{'env steps':>10} {'success (deterministic)':>24} {'success (stochastic)':>21} {'return':>8}")
+    for r in rows:
+        stochastic = r.get("success_rate_stochastic", float("nan"))
+        print(f"{int(r['timesteps']):>10} {r['success_rate']:>24.0%} {stochastic:>21.0%} {r['mean_return']:>8.1f}")
+    final = rows[-1]
+    summary = {
+        "env": args.env,
+        "algo": args.algo,
+        "timesteps": int(final["timesteps"]),
+        "seed": args.seed,
+        "success_rate": final["success_rate"],
+        "success_rate_stochastic": final.get("success_rate_stochastic"),
+        "eval_episodes": args.eval_episodes,
+        "train_seconds": final["wall_seconds"],
+    }
+    (out / "results.json").write_text(json.dumps(summary, indent=2))
+    print(
+        f"\nDeterministic success after {summary['timesteps']} steps: {final['success_rate']:.0%} of "
+        f"{args.eval_episodes} episodes ({final['wall_seconds']:.0f} s of training and evaluation)."
+    )
+    print(f"Learning curve: {curve}; model: {out / 'model.zip'} (HierarchicalSAC.load, or sb3-hier evaluate {out}).")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sb3-hier", description="Hierarchical SAC for Stable-Baselines3 and robosuite")
     sub = parser.add_subparsers(dest="command", required=True)
-    q = sub.add_parser("quickstart", help="train briefly on a small default task, evaluate, save")
+    q = sub.add_parser("quickstart", help="train on a small default task (Panda Reach), show the learning curve, save")
     q.add_argument("--env", default=DEFAULT_ENV, help=f"registered env id (default {DEFAULT_ENV})")
-    q.add_argument("--algo", default="hsac", choices=["hsac", "hddpg"])
-    q.add_argument("--timesteps", type=int, default=3000)
+    q.add_argument("--algo", default="hsac", choices=["hsac", "hddpg", "sac", "ddpg"])
+    q.add_argument("--timesteps", type=int, default=QUICKSTART_TIMESTEPS)
     q.add_argument("--seed", type=int, default=0)
-    q.add_argument("--eval-episodes", type=int, default=5)
+    q.add_argument("--config", default=None, help="rl-zoo3-format yml (default zoo_configs/<algo>.yml)")
+    q.add_argument("--eval-freq", type=int, default=2_000, help="env steps between evaluations")
+    q.add_argument("--eval-episodes", type=int, default=20)
     q.add_argument("--out", default="runs/quickstart")
-    q.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
+    q.add_argument("--threads", type=int, default=1, help="torch threads (0: torch's default)")
     q.add_argument("--verbose", type=int, default=0)
-    q.add_argument("--progress-bar", action="store_true")
+    q.add_argument("--no-progress-bar", action="store_true")
     q.set_defaults(func=quickstart)
 
     from sb3_hier.experiments.cli import add_commands
@@ -75,11 +102,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
-    from sb3_hier.common.extras import MissingExtraError
     from sb3_hier.experiments.cli import USER_ERRORS
 
-    # a missing extra is a one-line message for every command; other user errors only for the experiment verbs
-    errors = (MissingExtraError,) if args.command == "quickstart" else USER_ERRORS
+    # a user error (bad config, missing extra) is a one-line message, not a traceback
+    errors = USER_ERRORS
     try:
         return int(args.func(args))
     except errors as e:
