@@ -1,120 +1,262 @@
-"""One SAC gradient step and one relabel scoring pass, in isolation: SB3 vs the autograd reference vs the closed form.
+"""One SAC gradient step and one relabel scoring pass, in isolation: SB3 vs the autograd reference vs the closed form,
+and optionally ``torch.compile`` of the whole step.
 
-Times, on one fixed batch and the same networks (256×256 by default):
+Times per gradient step (critic, actor, α and target update), on one fixed batch and the same networks (256×256 by
+default):
 
-* ``SB3 SAC.train``: SB3's own step (``SAC.train(gradient_steps=1)``, which also samples its buffer);
-* ``sac_update``: :func:`sb3_hier.common.updates.sac_update`, the autograd reference (SB3's math, fused Adam);
+* ``SB3 SAC.train``: SB3's own step (``SAC.train(gradient_steps=--steps)``, which also samples its buffer);
+* ``sac_update (autograd)``: :func:`sb3_hier.common.updates.sac_update`, the autograd reference (SB3's math);
 * ``fused_sac_update``: the closed-form step HierarchicalSAC uses by default;
+* with ``--compile``: ``torch.compile(f, mode=MODE)`` of a function ``f`` doing one whole ``sac_update`` (and one whole
+  ``fused_sac_update``; ``--compile-updates`` picks), for each mode given (default: ``default`` and
+  ``max-autotune-no-cudagraphs``). Compilation and warm-up are not timed; a variant whose compilation fails (no C
+  compiler, an unsupported op, …) prints the reason in its row and the others go on. (A compiled graph may draw its
+  random numbers with inductor's own generator: the same algorithm, possibly other draws than eager mode's.)
 * the relabel log-likelihood of ``--relabel-rows`` rows: SB3's distribution objects vs ``fused_log_likelihood``.
 
-All three steps use the fused Adam kernel, so the comparison isolates how the gradients are computed. Medians of
-``--repeats`` blocks of ``--iters`` calls, all in one process::
+The networks are an SB3 ``SACPolicy`` on ``--obs-dim``/``--act-dim`` Box spaces, or on the spaces of ``--env``;
+``--policies hsac-worker`` times the worker of a ``HierarchicalSAC`` on ``--env`` (its input: observation and
+sub-goal), with SB3's ``SAC.train`` on the same spaces as the baseline. Every optimizer is torch's fused Adam, so the
+comparison isolates how the gradients are computed. Medians of ``--repeats`` blocks of ``--steps`` steps, all in one
+process. ``--clock cpu`` times this process's CPU time (``time.process_time``, which adds up all threads: use it with
+``--threads 1``); ``--clock wall`` (default) the wall time::
 
     python benchmarks/sac_step.py --threads 2                      # Pendulum-size worker (obs 3 + goal 3, 1 action)
     python benchmarks/sac_step.py --threads 2 --obs-dim 48 --act-dim 8   # Panda Lift worker (42 + 3 goal dims, 8 torques)
+    # point mass, flat SAC and the HSAC worker, one thread, CPU clock, with torch.compile (docs/benchmarks.md §1d)
+    OMP_NUM_THREADS=1 python benchmarks/sac_step.py --threads 1 --clock cpu --env sb3_hier/PointMass-v0 \\
+        --policies sac hsac-worker --compile --steps 50 --repeats 5
 """
 
 from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import statistics
 import time
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch as th
 from stable_baselines3 import SAC
 from stable_baselines3.common.logger import configure
+from stable_baselines3.sac.policies import SACPolicy
 
+import sb3_hier  # noqa: F401  (registers env ids)
+from sb3_hier import HierarchicalSAC
 from sb3_hier.common.fused_sac import fused_log_likelihood, fused_sac_update
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, sac_update
 
+#: the modes ``--compile`` accepts, and the ones it times when given none
+COMPILE_MODES = ["default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"]
+DEFAULT_COMPILE_MODES = ["default", "max-autotune-no-cudagraphs"]
+UPDATES: dict[str, Callable[..., dict[str, th.Tensor]]] = {"sac_update": sac_update, "fused_sac_update": fused_sac_update}
+GAMMA, TAU = 0.99, 0.005
 
-def _median_ms(fn: Callable[[], object], iters: int, repeats: int) -> float:
-    for _ in range(max(3, iters // 5)):
-        fn()
+
+def _median_ms(run: Callable[[int], object], steps: int, repeats: int, clock: Callable[[], float]) -> float:
+    """Median over ``repeats`` blocks of the milliseconds per step of ``run(steps)``, after an untimed warm-up.
+
+    :param run: ``run(n)`` performs ``n`` steps.
+    :param steps: steps per timed block.
+    :param repeats: timed blocks.
+    :param clock: ``time.perf_counter`` or ``time.process_time``.
+    """
+    run(max(3, steps // 5))
     blocks = []
     for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(iters):
-            fn()
-        blocks.append(1000 * (time.perf_counter() - start) / iters)
+        start = clock()
+        run(steps)
+        blocks.append(1000 * (clock() - start) / steps)
     return statistics.median(blocks)
+
+
+def _repeat(fn: Callable[[], object]) -> Callable[[int], None]:
+    def run(n: int) -> None:
+        for _ in range(n):
+            fn()
+
+    return run
+
+
+def _sb3_sac(observation_space: gym.spaces.Box, action_space: gym.spaces.Box, args: argparse.Namespace) -> SAC:
+    """SB3's SAC on these spaces (fused Adam, α = 0.2), its buffer filled with two batches of random transitions."""
+    env = gym.make("Pendulum-v1")  # only its spaces are used, and they are replaced
+    env.observation_space, env.action_space = observation_space, action_space
+    policy_kwargs = {"net_arch": args.net_arch, "optimizer_kwargs": {"fused": True}}
+    sb3 = SAC("MlpPolicy", env, ent_coef=0.2, batch_size=args.batch_size, policy_kwargs=policy_kwargs, seed=0)
+    sb3.set_logger(configure(None, []))
+    rng = np.random.default_rng(0)
+    obs_dim, act_dim = observation_space.shape[0], action_space.shape[0]
+    assert sb3.replay_buffer is not None
+    for _ in range(2 * args.batch_size):
+        sb3.replay_buffer.add(
+            rng.normal(size=(1, obs_dim)).astype(np.float32),
+            rng.normal(size=(1, obs_dim)).astype(np.float32),
+            rng.uniform(-1, 1, size=(1, act_dim)).astype(np.float32),
+            rng.normal(size=1).astype(np.float32),
+            np.zeros(1, dtype=bool),
+            [{}],
+        )
+    return sb3
+
+
+def _setup(name: str, args: argparse.Namespace) -> tuple[str, SAC, SACPolicy, EntropyCoefficient]:
+    """The title, SB3's SAC (the baseline) and the policy and α under test for ``--policies`` entry ``name``."""
+    if name == "hsac-worker":
+        policy_kwargs = {"net_arch": args.net_arch}
+        model = HierarchicalSAC("MlpPolicy", args.env, batch_size=args.batch_size, policy_kwargs=policy_kwargs, seed=0)
+        worker, alpha = model.policy.worker, model.policy.worker_ent_coef
+        assert isinstance(worker, SACPolicy) and alpha is not None and isinstance(model.action_space, gym.spaces.Box)
+        space = model.policy.worker_observation_space
+        return f"{args.env}, HierarchicalSAC worker", _sb3_sac(space, model.action_space, args), worker, alpha
+    if args.env is not None:
+        env = gym.make(args.env)
+        observation_space, action_space = env.observation_space, env.action_space
+        env.close()
+        if not isinstance(observation_space, gym.spaces.Box) or not isinstance(action_space, gym.spaces.Box):
+            raise SystemExit(f"--env {args.env}: needs Box observation and action spaces")
+        title = f"{args.env}, SAC"
+    else:
+        observation_space = gym.spaces.Box(-5, 5, (args.obs_dim,), np.float32)
+        action_space = gym.spaces.Box(-1, 1, (args.act_dim,), np.float32)
+        title = "SAC"
+    sb3 = _sb3_sac(observation_space, action_space, args)
+    alpha = EntropyCoefficient(0.2, target_entropy=-float(action_space.shape[0]), learning_rate=3e-4)
+    return title, sb3, sb3.policy, alpha
+
+
+@th.compiler.disable
+def _graph_break() -> None:
+    """``sac_update``'s ``poll``, called after its TD target and after its critic step: a graph break there.
+
+    Compiled without it, the actor's forward pass and the critic loss end up in one graph, and one compiled graph has
+    one backward: ``critic_loss.backward()`` frees it, and ``actor_loss.backward()`` then fails with "Trying to
+    backward through the graph a second time" (the GAN case of pytorch/pytorch#91542).
+    """
+
+
+def _compiled_update(name: str, policy: SACPolicy, alpha: EntropyCoefficient, batch: Any, mode: str) -> Callable[[], Any]:
+    """``torch.compile`` of one whole ``name`` step on ``batch``, compiled by its first call (here, untimed).
+
+    ``sac_update`` is split into graphs at its two ``poll`` points (:func:`_graph_break`); ``fused_sac_update``, which
+    polls after every layer, is compiled without a ``poll``.
+    """
+    th.compiler.reset()  # each variant compiles from scratch
+    update = UPDATES[name]
+    poll = _graph_break if update is sac_update else None
+
+    def one_update() -> dict[str, th.Tensor]:
+        return update(policy, alpha, batch, GAMMA, TAU, poll=poll)
+
+    compiled = th.compile(one_update, mode=mode)
+    compiled()
+    return compiled
+
+
+def _failure(e: BaseException) -> str:
+    lines = [line for line in str(e).strip().splitlines() if line.strip()]
+    return f"failed: {type(e).__name__}: {lines[-1] if lines else ''}"[:150]
+
+
+def measure(name: str, args: argparse.Namespace) -> None:
+    """Time every variant for ``--policies`` entry ``name`` and print its table."""
+    title, sb3, policy, alpha = _setup(name, args)
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
+    assert sb3.replay_buffer is not None
+    s = sb3.replay_buffer.sample(args.batch_size)
+    batch = TransitionBatch(s.observations, s.actions, s.next_observations, s.dones, s.rewards)
+
+    def timed(run: Callable[[int], object], steps: int = args.steps) -> float:
+        return _median_ms(run, steps, args.repeats, clock)
+
+    def copies() -> tuple[SACPolicy, EntropyCoefficient]:
+        return copy.deepcopy(policy), copy.deepcopy(alpha)
+
+    rows: dict[str, float | str] = {
+        "SB3 SAC.train": timed(lambda n: sb3.train(gradient_steps=n, batch_size=args.batch_size)),
+    }
+    for update_name, update in UPDATES.items():
+        p, a = copies()
+        label = "sac_update (autograd)" if update is sac_update else update_name
+        rows[label] = timed(_repeat(functools.partial(update, p, a, batch, GAMMA, TAU)))
+    for update_name in args.compile_updates if args.compile is not None else []:
+        for mode in args.compile or DEFAULT_COMPILE_MODES:
+            label = f"torch.compile({update_name}, mode={mode})"
+            try:
+                rows[label] = timed(_repeat(_compiled_update(update_name, *copies(), batch, mode)))
+            except Exception as e:  # a compiler error is a result of this benchmark, not a crash
+                rows[label] = _failure(e)
+
+    n = args.relabel_rows
+    obs_dim, act_dim = policy.observation_space.shape[0], policy.action_space.shape[0]  # type: ignore[index]
+    obs, actions = th.randn(n, obs_dim), th.rand(n, act_dim) * 2 - 1
+
+    def sb3_log_likelihood() -> th.Tensor:
+        with th.no_grad():
+            mean, log_std, _ = policy.actor.get_action_dist_params(obs)
+            # SACPolicy without gSDE: a SquashedDiagGaussianDistribution (the union type also allows gSDE's)
+            return policy.actor.action_dist.proba_distribution(mean, log_std).log_prob(actions)  # type: ignore[call-arg]
+
+    relabel_passes = max(5, args.steps // 10)
+    relabel = {
+        f"relabel log-likelihood, SB3 ({n} rows)": timed(_repeat(sb3_log_likelihood), relabel_passes),
+        f"relabel log-likelihood, fused ({n} rows)": timed(
+            _repeat(lambda: fused_log_likelihood(policy, obs, actions)), relabel_passes
+        ),
+    }
+
+    print(
+        f"{title}: obs_dim={obs_dim} act_dim={act_dim} net={args.net_arch} batch={args.batch_size} "
+        f"torch_threads={th.get_num_threads()} clock={args.clock} torch={th.__version__} "
+        f"(median of {args.repeats} blocks x {args.steps} steps)"
+    )
+    _print_table("ms / update", rows, "vs SB3 SAC.train")
+    _print_table("ms / pass", relabel, "vs SB3 distribution")
+
+
+def _print_table(unit: str, rows: dict[str, Any], versus: str) -> None:
+    baseline = next(iter(rows.values()))
+    width = max(len(name) for name in rows) + 2
+    print(f"  {'variant':{width}s} {unit:>12s}  {versus}")
+    for name, value in rows.items():
+        if isinstance(value, str):
+            print(f"  {name:{width}s} {value}")
+        else:
+            print(f"  {name:{width}s} {value:12.2f}  {value / baseline:.2f}x")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default=None, help="take the spaces from this env id (Box spaces) instead of the dims")
+    parser.add_argument("--policies", nargs="+", choices=["sac", "hsac-worker"], default=["sac"])
     parser.add_argument("--obs-dim", type=int, default=6)
     parser.add_argument("--act-dim", type=int, default=1)
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--relabel-rows", type=int, default=12_800, help="HIRO: 10 candidates x c=10 x batch 128")
     parser.add_argument("--threads", type=int, default=None)
-    parser.add_argument("--iters", type=int, default=50)
+    parser.add_argument("--clock", choices=["wall", "cpu"], default="wall")
+    parser.add_argument("--steps", "--iters", dest="steps", type=int, default=50, help="gradient steps per timed block")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument(
+        "--compile",
+        nargs="*",
+        choices=COMPILE_MODES,
+        default=None,
+        help=f"torch.compile modes (none given: {DEFAULT_COMPILE_MODES})",
+    )
+    parser.add_argument("--compile-updates", nargs="+", choices=list(UPDATES), default=list(UPDATES))
     args = parser.parse_args()
+    if "hsac-worker" in args.policies and args.env is None:
+        parser.error("--policies hsac-worker needs --env (the HierarchicalSAC's env, e.g. sb3_hier/PointMass-v0)")
     if args.threads:
         th.set_num_threads(args.threads)
-
-    env = gym.make("Pendulum-v1")
-    env.observation_space = gym.spaces.Box(-5, 5, (args.obs_dim,), np.float32)
-    env.action_space = gym.spaces.Box(-1, 1, (args.act_dim,), np.float32)
-    policy_kwargs = {"net_arch": args.net_arch, "optimizer_kwargs": {"fused": True}}
-    sb3 = SAC("MlpPolicy", env, ent_coef=0.2, batch_size=args.batch_size, policy_kwargs=policy_kwargs, seed=0)
-    sb3.set_logger(configure(None, []))
-    rng = np.random.default_rng(0)
-    for _ in range(2 * args.batch_size):
-        sb3.replay_buffer.add(
-            rng.normal(size=(1, args.obs_dim)).astype(np.float32),
-            rng.normal(size=(1, args.obs_dim)).astype(np.float32),
-            rng.uniform(-1, 1, size=(1, args.act_dim)).astype(np.float32),
-            rng.normal(size=1).astype(np.float32),
-            np.zeros(1, dtype=bool),
-            [{}],
-        )
-    reference, fused = copy.deepcopy(sb3.policy), copy.deepcopy(sb3.policy)
-    alpha = EntropyCoefficient(0.2, target_entropy=-float(args.act_dim), learning_rate=3e-4)
-    s = sb3.replay_buffer.sample(args.batch_size)
-    batch = TransitionBatch(s.observations, s.actions, s.next_observations, s.dones, s.rewards)
-
-    n = args.relabel_rows
-    obs = th.randn(n, args.obs_dim)
-    actions = th.rand(n, args.act_dim) * 2 - 1
-
-    def sb3_log_likelihood() -> th.Tensor:
-        with th.no_grad():
-            mean, log_std, _ = reference.actor.get_action_dist_params(obs)
-            return reference.actor.action_dist.proba_distribution(mean, log_std).log_prob(actions)
-
-    def train_sb3() -> None:
-        sb3.train(gradient_steps=1, batch_size=args.batch_size)
-
-    def timed(fn: Callable[[], object], iters: int = args.iters) -> float:
-        return _median_ms(fn, iters, args.repeats)
-
-    relabel_iters = max(5, args.iters // 10)
-    timings = {
-        "SB3 SAC.train (1 step)": timed(train_sb3),
-        "sac_update (autograd)": timed(lambda: sac_update(reference, alpha, batch, 0.99, 0.005)),
-        "fused_sac_update": timed(lambda: fused_sac_update(fused, alpha, batch, 0.99, 0.005)),
-        f"relabel log-likelihood, SB3 ({n} rows)": timed(sb3_log_likelihood, relabel_iters),
-        f"relabel log-likelihood, fused ({n} rows)": timed(
-            lambda: fused_log_likelihood(reference, obs, actions), relabel_iters
-        ),
-    }
-    print(
-        f"obs_dim={args.obs_dim} act_dim={args.act_dim} net={args.net_arch} batch={args.batch_size} "
-        f"torch_threads={th.get_num_threads()}  (ms, median of {args.repeats} x {args.iters} calls)"
-    )
-    for name, ms in timings.items():
-        print(f"  {name:45s} {ms:8.2f}")
-    step = timings["fused_sac_update"]
-    print(
-        f"  fused step / SB3 SAC.train: {step / timings['SB3 SAC.train (1 step)']:.2f}x, "
-        f"/ autograd reference: {step / timings['sac_update (autograd)']:.2f}x"
-    )
+    for name in args.policies:
+        measure(name, args)
 
 
 if __name__ == "__main__":

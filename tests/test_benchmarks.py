@@ -67,3 +67,22 @@ def test_sac_step_benchmark_prints_every_timing():
     assert proc.returncode == 0, proc.stderr[-3000:]
     for name in ("SB3 SAC.train", "sac_update (autograd)", "fused_sac_update", "relabel log-likelihood, fused"):
         assert name in proc.stdout
+
+
+@pytest.mark.slow
+def test_sac_step_benchmark_times_the_hsac_worker_and_compiled_updates():
+    """``--compile`` rows come back with a time or with the compiler's failure, never as a crash of the script."""
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "sac_step.py"), "--net-arch", "8", "--batch-size", "8"]
+    cmd += ["--relabel-rows", "300", "--steps", "2", "--repeats", "1", "--threads", "1", "--clock", "cpu"]
+    cmd += ["--env", "sb3_hier/PointMass-v0", "--policies", "sac", "hsac-worker"]
+    cmd += ["--compile", "default", "--compile-updates", "sac_update"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "TORCHINDUCTOR_COMPILE_THREADS": "1"}
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=ROOT, env=env)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "sb3_hier/PointMass-v0, SAC: obs_dim=6 act_dim=2" in proc.stdout
+    assert "sb3_hier/PointMass-v0, HierarchicalSAC worker: obs_dim=8 act_dim=2" in proc.stdout
+    label = "torch.compile(sac_update, mode=default)"
+    cells = [line.split(label)[1].split() for line in proc.stdout.splitlines() if label in line]
+    assert len(cells) == 2
+    for cell in cells:
+        assert cell[0] == "failed:" or float(cell[0]) > 0, cell

@@ -14,7 +14,7 @@ import torch as th
 from stable_baselines3 import SAC
 from torch import nn
 
-from sb3_hier.common.fused_sac import _adam_step, fused_log_likelihood, fused_sac_unsupported_reason, fused_sac_update
+from sb3_hier.common.fused_sac import fused_log_likelihood, fused_sac_unsupported_reason, fused_sac_update
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, sac_update
 from sb3_hier.hsac import HierarchicalSAC
 
@@ -182,31 +182,32 @@ def test_hsac_learns_the_same_with_and_without_fused_updates(tiny_kwargs):
 
 
 @pytest.mark.parametrize(
-    "adam_kwargs",
-    [{"fused": True}, {"fused": True, "weight_decay": 0.01}, {"fused": True, "amsgrad": True}, {}],
-    ids=["fused", "fused-weight-decay", "amsgrad-falls-back", "for-loop-falls-back"],
+    "optimizer_kwargs",
+    [{"fused": True}, {"foreach": True}, {"foreach": False}, {"fused": True, "weight_decay": 0.01}],
+    ids=["fused", "foreach", "for-loop", "fused-weight-decay"],
 )
-def test_direct_adam_kernel_equals_optimizer_step(adam_kwargs):
-    g = th.Generator().manual_seed(0)
-    shapes = [(16, 5), (16,), (1, 16), (1,)]
-    reference = [nn.Parameter(th.randn(*shape, generator=g)) for shape in shapes]
-    direct = [nn.Parameter(p.detach().clone()) for p in reference]
-    opt_ref = th.optim.Adam(reference, lr=1e-2, **adam_kwargs)
-    opt_direct = th.optim.Adam(direct, lr=1e-2, **adam_kwargs)
-    for step in range(5):
-        if step == 3:  # SB3's learning-rate schedule writes param_group["lr"] between rounds
-            for opt in (opt_ref, opt_direct):
-                opt.param_groups[0]["lr"] = 3e-3
-        for p, q in zip(reference, direct):
-            p.grad = th.randn(p.shape, generator=g)
-            q.grad = p.grad.clone()
-        opt_ref.step()
-        _adam_step(opt_direct)
-    for p, q in zip(reference, direct):
-        th.testing.assert_close(q, p, rtol=0, atol=0)
-    for p, q in zip(reference, direct):
-        for key, value in opt_ref.state[p].items():
-            th.testing.assert_close(opt_direct.state[q][key], value, rtol=0, atol=0)
+def test_optimizers_step_through_the_public_optimizer_api(optimizer_kwargs):
+    """The closed form hands its gradients to ``Optimizer.step()``: step hooks run, and every Adam implementation
+    gives the autograd reference's parameters and moments."""
+    (ref, ref_alpha), (fused, fused_alpha) = _pair(0.2, optimizer_kwargs=optimizer_kwargs)
+    steps = []
+    for part in ("actor", "critic"):
+        getattr(fused, part).optimizer.register_step_post_hook(lambda opt, args, kwargs, part=part: steps.append(part))
+    for step in range(3):
+        batch = _batch(ref, seed=step)
+        th.manual_seed(step)
+        sac_update(ref, ref_alpha, batch, 0.99, 0.005)
+        th.manual_seed(step)
+        fused_sac_update(fused, fused_alpha, batch, 0.99, 0.005)
+    assert steps == ["critic", "actor"] * 3
+    for (name, p), q in zip(ref.state_dict().items(), fused.state_dict().values()):
+        th.testing.assert_close(q, p, rtol=1e-4, atol=2e-5, msg=name)
+    for part in ("actor", "critic"):
+        ref_state = getattr(ref, part).optimizer.state_dict()["state"]
+        fused_state = getattr(fused, part).optimizer.state_dict()["state"]
+        for index, moments in ref_state.items():
+            th.testing.assert_close(fused_state[index]["step"], moments["step"], rtol=0, atol=0)
+            th.testing.assert_close(fused_state[index]["exp_avg_sq"], moments["exp_avg_sq"], rtol=1e-3, atol=1e-8)
 
 
 def test_poll_is_called_often_and_changes_nothing():
@@ -229,7 +230,7 @@ def test_poll_is_called_often_and_changes_nothing():
     th.manual_seed(1)
     sac_update(ref, ref_alpha, batch, 0.99, 0.005, poll=count("reference"))
     # after every layer of every pass: actor over [s; s'], 2 target + 2 critic forwards and backwards, 2 actor-loss
-    # forwards and backwards, the actor's backward — the overlap gets a poll at least every ~0.5 ms
+    # forwards and backwards, the actor's backward — the overlap gets a poll after every layer
     assert calls["fused"] >= 30 and calls["reference"] == 2
     for p, q in zip(plain.state_dict().values(), fused.state_dict().values()):
         th.testing.assert_close(q, p, rtol=0, atol=0)

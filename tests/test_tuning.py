@@ -132,6 +132,27 @@ def test_ctrl_c_stops_cleanly_keeping_finished_trials_then_resumes(tmp_path, cap
     assert c["done"] == 2 and c["complete"] + c["pruned"] == 2 and c["running"] == 0 and c["total"] == 3
 
 
+def test_sqlite_trial_of_a_dead_process_is_failed_marked_interrupted_and_requeued(tmp_path, tiny_tune_settings):
+    """``tune`` on SQLite finds a RUNNING trial left by a killed process: it is failed (not counted), marked
+    interrupted, and its parameters and user attributes are queued again, all through public Optuna API."""
+    from sb3_hier.tuning.study import _make_storage, _recover_sqlite
+
+    s = tiny_tune_settings(tmp_path)
+    storage = _make_storage(s)
+    study = open_study(s, create=True, storage=storage)
+    dead = study.ask()
+    learning_rate = dead.suggest_float("learning_rate", 1e-5, 1e-3, log=True)
+    dead.set_user_attr("hparams", {"batch_size": 64})
+    assert _recover_sqlite(study, storage) == 1
+    trials = optuna.load_study(study_name=s.name, storage=s.spec.url).trials
+    assert trials[0].state == TrialState.FAIL
+    assert trials[0].user_attrs == {"hparams": {"batch_size": 64}, "interrupted": True}
+    assert trials[1].state == TrialState.WAITING and trials[1].user_attrs == {"hparams": {"batch_size": 64}}
+    assert trial_counts(study)["done"] == 0
+    again = study.ask()
+    assert again.number == 1 and again.suggest_float("learning_rate", 1e-5, 1e-3, log=True) == learning_rate
+
+
 class FakeObjective:
     """A cheap objective for storage mechanics: samples the real search space, sleeps a little, returns a number."""
 

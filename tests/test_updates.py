@@ -240,7 +240,7 @@ def test_deterministic_update_equals_sb3(algo):
     _assert_same_parameters(model.policy, policy)
 
 
-def test_fused_polyak_equals_sb3_loop():
+def test_polyak_equals_sb3_loop():
     from stable_baselines3.common.utils import polyak_update
 
     th.manual_seed(0)
@@ -252,6 +252,11 @@ def test_fused_polyak_equals_sb3_loop():
     polyak_update(src.parameters(), t1.parameters(), 0.3)
     polyak_update_(list(src.parameters()), list(t2.parameters()), 0.3)
     _assert_same_parameters(t1, t2)
+    before = copy.deepcopy(t2.state_dict())
+    with pytest.raises(ValueError, match="4 parameters but 2 target"):
+        polyak_update_(list(src.parameters()), list(t2.parameters())[:2], 0.3)
+    for name, value in t2.state_dict().items():  # refused before touching any target
+        assert th.equal(value, before[name]), name
 
 
 def test_entropy_coefficient_errors():

@@ -1,12 +1,12 @@
 """SAC's gradient step with hand-derived gradients: :func:`sb3_hier.common.updates.sac_update`, minus autograd.
 
-Why: at the sizes of this project (256×256 MLPs, batch 256) one SAC step on 2 CPU threads costs ~15 ms with autograd,
-of which ~6 ms is framework overhead (graph recording, the distribution objects, ~400 dispatched ops) and only ~7 ms
-the 16 large matrix products. For a plain ReLU MLP, tanh-Gaussian actor and twin-Q critic the gradients have short
-closed forms, so this module computes them with ``addmm``/``mm`` and a handful of element-wise ops, writes them into
-``p.grad`` and lets the level's own (fused) Adam take the step. Same weights, batch and random draws in → the same
-parameters out as :func:`~sb3_hier.common.updates.sac_update` (``tests/test_fused_sac.py`` pins it to float32 rounding),
-so this is the same algorithm, not an approximation; :func:`sac_update` stays the reference written in SB3's terms.
+For a plain ReLU MLP, tanh-Gaussian actor and twin-Q critic the gradients of SAC's losses have short closed forms.
+This module computes them with ``addmm``/``mm`` and a handful of element-wise ops (no autograd graph, no distribution
+objects), writes them into ``p.grad`` and lets each level's own optimizer take the step (``Optimizer.step()``, so a
+fused or foreach Adam, hooks and learning-rate schedules all work as with autograd). Same weights, batch and random
+draws in → the same parameters out as :func:`~sb3_hier.common.updates.sac_update` (``tests/test_fused_sac.py`` pins
+it to float32 rounding), so this is the same algorithm, not an approximation; :func:`sac_update` stays the reference
+written in SB3's terms.
 
 The gradients, per sample and per action dim (u = μ + σε, a = tanh u, σ = exp(clamp(ℓ, −20, 2)), α fixed or learned):
 
@@ -17,9 +17,8 @@ The gradients, per sample and per action dim (u = μ + σε, a = tanh u, σ = ex
 
 Less work than autograd, with the same numbers: one actor pass over [s; s'] (SB3 runs the same weights twice); μ and
 log-σ heads as one product; −min_j Q_j back-propagated only through each row's minimising network (autograd sends
-zero rows through the others); outer products by broadcasting; no ``zero_grad`` (every ``.grad`` is overwritten);
-Adam's fused kernel without ``Optimizer.step``'s per-call regrouping. Figures: ``benchmarks/sac_step.py`` and
-docs/benchmarks.md §1c.
+zero rows through the others); outer products by broadcasting; no ``zero_grad`` (every ``.grad`` is overwritten).
+Timings: ``benchmarks/sac_step.py`` and docs/benchmarks.md §1c–1d.
 
 Policies that are not of that shape (other activations, gSDE, layer or batch norm, a custom features extractor) are named by
 :func:`fused_sac_unsupported_reason` and keep the autograd path.
@@ -169,12 +168,12 @@ def _backward(
     g = grad_out
     for i in range(len(layers) - 1, -1, -1):
         if relu_last or i < len(layers) - 1:
-            # ReLU's backward from its output, as autograd does: pass where the output is > 0
-            g = th.ops.aten.threshold_backward(g, acts[i + 1], 0.0)
+            # ReLU's backward from its output, as autograd computes it: pass where the output is > 0, exact 0 elsewhere
+            g = g.masked_fill(acts[i + 1] <= 0, 0.0)
         if weight_grads:
             grads.append((th.mm(g.t(), acts[i]), g.sum(0)))
         if i > 0:
-            # a one-unit layer (a Q head) back-propagates an outer product: broadcasting is exact and 5× cheaper
+            # a one-unit layer (a Q head) back-propagates an outer product: broadcasting is exact and does less work
             g = g * layers[i].weight if g.shape[1] == 1 else th.mm(g, layers[i].weight)
         elif input_grad:
             weight = layers[0].weight if input_columns is None else layers[0].weight[:, input_columns]
@@ -188,46 +187,6 @@ def _set_grads(layers: Layers, grads: list[tuple[th.Tensor, th.Tensor]]) -> None
     for layer, (gw, gb) in zip(layers, grads):
         layer.weight.grad = gw
         layer.bias.grad = gb
-
-
-def _adam_step(optimizer: th.optim.Optimizer) -> None:
-    """``optimizer.step()``; for a fused torch Adam past its first step, the same kernel without the Python around it.
-
-    ``Adam.step`` spends ~0.3 ms per call regrouping tensors and checking options before its 0.2 ms kernel; here the
-    lists come straight from its state. Anything unusual (first step, AMSGrad, a tensor lr, …) takes the normal path.
-    """
-    if type(optimizer) is not th.optim.Adam:
-        optimizer.step()
-        return
-    for group in optimizer.param_groups:
-        simple = group["fused"] and not (group["amsgrad"] or group["capturable"] or group["differentiable"])
-        params = [p for p in group["params"] if p.grad is not None]
-        initialised = all(optimizer.state.get(p) for p in params)
-        if not simple or group.get("decoupled_weight_decay") or not isinstance(group["lr"], float) or not initialised:
-            optimizer.step()
-            return
-    for group in optimizer.param_groups:
-        params = [p for p in group["params"] if p.grad is not None]
-        states: list[dict[str, Any]] = [optimizer.state[p] for p in params]
-        steps = [state["step"] for state in states]
-        grads = [p.grad for p in params if p.grad is not None]
-        th._foreach_add_(steps, 1)
-        beta1, beta2 = group["betas"]
-        th._fused_adam_(
-            params,
-            grads,
-            [state["exp_avg"] for state in states],
-            [state["exp_avg_sq"] for state in states],
-            [],
-            steps,
-            amsgrad=False,
-            lr=group["lr"],
-            beta1=float(beta1),
-            beta2=float(beta2),
-            weight_decay=group["weight_decay"],
-            eps=group["eps"],
-            maximize=group["maximize"],
-        )
 
 
 def _heads(policy: SACPolicy) -> tuple[nn.Linear, nn.Linear]:
@@ -302,8 +261,8 @@ class _TanhGaussianSample:
 class _QEnsemble:
     """The Q networks of SB3's ``ContinuousCritic`` (``n_critics`` Linear/ReLU stacks on cat(s, a)).
 
-    (Running their first layers as one wider product, or all of them as one batched ``baddbmm``, measured no faster on
-    this CPU, so each network runs on its own.)
+    Each network runs on its own (the alternatives tried, one wider first-layer product or one batched ``baddbmm``,
+    are in docs/benchmarks.md §1 and §1c).
 
     :param critic: the critic.
     """
@@ -327,7 +286,7 @@ class _QEnsemble:
         """∂L/∂a for L = ``grad_min_q`` · Σ_b min_j Q_j(s_b, a_b): each row back-propagates through its minimising Q only.
 
         Autograd sends zero rows through the other networks; skipping them is exact and halves the work
-        (measured −0.4 ms per step at 256×256, batch 256).
+        (docs/benchmarks.md §1d).
         """
         x = acts[0][0]
         out = x.new_zeros((x.shape[0], x.shape[1] - columns.start))
@@ -361,8 +320,8 @@ def fused_sac_update(
     :param gamma: discount (a tensor for per-sample discounts).
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step.
-    :param poll: called after every layer of every forward and backward pass (every ~0.5 ms at 256×256 on one thread;
-        ``sac_update`` calls it only twice): ``overlap_updates_with_env`` polls the env process there
+    :param poll: called after every layer of every forward and backward pass (``sac_update`` calls it only twice):
+        ``overlap_updates_with_env`` polls the env process there
         (:meth:`sb3_hier.common.overlap.CoreSharing.poll`). It must not touch the networks.
     :return: the same detached logs as ``sac_update``.
     """
@@ -395,7 +354,7 @@ def fused_sac_update(
         assert isinstance(critic_loss, th.Tensor)
         # no zero_grad: every critic parameter's .grad is overwritten below (SB3 zeroes, then accumulates into zeros)
         q_nets.backward_weights(q_acts, [diff / n for diff in diffs], poll)
-        _adam_step(critic.optimizer)
+        critic.optimizer.step()
 
         # Actor: with the just-updated critic, ∂(−min_j Q_j)/∂a flows through the minimising Q only (as th.min does)
         pi_input = th.cat([obs, pi.actions], dim=1)
@@ -406,7 +365,7 @@ def fused_sac_update(
         actor_loss = (alpha * pi.log_prob - min_q_pi).mean()
         grad_actions = q_nets.action_grads(q_acts, argmin, -1.0 / n, actions_cols, poll)
         actor_pass.backward(policy, current, *pi.grads(grad_actions, float(alpha) / n), poll=poll)
-        _adam_step(actor.optimizer)
+        actor.optimizer.step()
 
         if update_target:
             polyak_update_(_params([critic]), _params([policy.critic_target]), tau)
@@ -425,8 +384,9 @@ def fused_log_likelihood(
 ) -> th.Tensor:
     """log π(a | s) of given scaled actions, numerically SB3's ``SquashedDiagGaussianDistribution.log_prob``.
 
-    Used by the off-policy correction on (batch × candidates × c) rows at once, where SB3's distribution objects
-    (``Normal`` construction and validation, two separate single-column head products) cost as much as the trunk.
+    Used by the off-policy correction on (batch × candidates × c) rows at once: one product for both heads and the
+    Gaussian log-density written out, without SB3's distribution objects (``Normal`` construction and validation, two
+    separate head products). Timings: docs/benchmarks.md §1c.
 
     :param policy: a ``SACPolicy`` that :func:`fused_sac_unsupported_reason` accepts.
     :param observations: ``(N, obs_dim)``.
@@ -435,7 +395,7 @@ def fused_log_likelihood(
     :return: ``(N,)`` log-likelihoods.
     """
     if len(observations) > _LOG_LIKELIHOOD_CHUNK:
-        # Same numbers, ~10% faster than one pass over 12,800 rows, whose activations spill to memory
+        # Same numbers as one pass; a chunk's activations stay in cache where 12,800 rows' would spill to memory
         chunks = zip(observations.split(_LOG_LIKELIHOOD_CHUNK), actions.split(_LOG_LIKELIHOOD_CHUNK))
         out = []
         for obs_chunk, actions_chunk in chunks:

@@ -67,7 +67,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     Arguments without the ``manager_`` prefix are the worker's and mean what they mean in SB3's ``SAC``
     (``learning_rate``, ``buffer_size``, ``batch_size``, ``tau``, ``gamma``, ``train_freq``, ``gradient_steps``, …).
-    Defaults are the seed paper's Table 1 except where a measurement says otherwise (``docs/benchmarks.md`` §2):
+    Defaults are the seed paper's Table 1 except where the experiments of ``docs/benchmarks.md`` §2 chose otherwise:
     the manager trains as often as the worker (``manager_gradient_steps=1``, lr 3e-4, not 1 step per transition at
     1e-4), its α has its own faster optimizer and a target entropy of 0, and the worker bootstraps through env
     termination (HIRO). ``zoo_configs/table1/`` keeps the paper's values.
@@ -104,12 +104,12 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param manager_gradient_steps: manager gradient steps per training round (default 1: as many as the worker's,
         i.e. c per manager transition); -1 = one per manager transition collected since the last round, i.e. one
         every c env steps per env, as HIRO trains it. HIRO's rate is too slow for budgets of 10⁴–10⁵ steps: the
-        manager's values never learn from the episodes its exploration solves (measured, docs/benchmarks.md §2).
+        manager's values never learn from the episodes its exploration solves (docs/benchmarks.md §2).
     :param manager_ent_coef: the manager's entropy coefficient. Default ``"auto_0.1"``: learned (the right
         temperature depends on the task's reward scale), starting at 0.1 because the manager's reward is scaled by
         ``manager_reward_scale`` = 0.1 — the effective temperature α / scale then starts at SB3's default of 1. With
         SB3's plain ``"auto"`` (α₀ = 1) and lr 1e-4, α stays near 1 for the first 10⁵ steps and swamps rewards of
-        size 0.1 (measured: a sparse point-mass manager then stays uniform).
+        size 0.1 (a sparse point-mass manager then stays uniform).
     :param manager_ent_coef_learning_rate: Adam learning rate of the manager's learned α (default 3e-3; ``None``:
         the manager's learning rate, as SB3 does for one level). With one manager transition per c steps, α at the
         manager's rate barely moves (0.0975 → 0.087 in 15k steps).
@@ -127,7 +127,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         dims, paid ``intrinsic_reward_scale`` × −‖s_j − s_{i+1}‖. ``worker_env_reward_weight`` is not applied to
         these rows (the manager buffer keeps only the segment's summed reward, not the per-step env rewards). A float
         in [0, 1); off by default (0.0: the minibatch, and every random draw, are those of the plain algorithm);
-        measured in docs/benchmarks.md §2.
+        results in docs/benchmarks.md §2.
     :param relabel: apply the off-policy correction to sampled manager transitions.
     :param relabel_samples: Gaussian candidates around the achieved change (8 in HIRO: 10 candidates in all).
     :param relabel_threshold: relabel only when the stored goal's mean per-step log-likelihood of the recorded
@@ -154,7 +154,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         has answered (the pipes are polled after every layer of the update), so the two never fight over the cores.
     :param fused_updates: compute the SAC levels' gradients in closed form
         (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
-        distribution objects. Same numbers to float32 rounding, ~20% less time per update (``benchmarks/sac_step.py``).
+        distribution objects: the same numbers to float32 rounding, with less work per update (timings:
+        docs/benchmarks.md §1c, ``benchmarks/sac_step.py``).
         ``"auto"`` (default) uses it for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError``
         otherwise); ``False`` keeps the autograd reference everywhere. Not the policy's ``fused_optimizers``
         (``policy_kwargs``), which picks torch's fused Adam kernel for the optimizer step of either path: the two

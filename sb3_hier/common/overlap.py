@@ -61,8 +61,8 @@ class CoreSharing:
     """Torch threads during an overlapped round: one while the env process computes, all once it has answered.
 
     With 2 cores, 2 torch threads plus the env process oversubscribe them and every matmul waits for its slowest
-    thread (measured: worker update 20 → 32 ms, Lift OSC); one thread leaves the env its core but idles the second
-    core once the env is done. Polling the pipes between update phases takes the second core back then.
+    thread (docs/benchmarks.md §1b); one thread leaves the env its core but idles the second core once the env is
+    done. Polling the pipes between update phases takes the second core back then.
 
     :param env_answered: the probe from :func:`answered_probe`.
     """

@@ -183,7 +183,7 @@ class HierarchicalPolicy(BasePolicy):
         optimizer_class = kwargs.get("optimizer_class", th.optim.Adam)
         fusable = optimizer_class in (th.optim.Adam, th.optim.AdamW)
         if self.fused_optimizers and fusable and "optimizer_kwargs" not in level_kwargs:
-            # Same update rule as SB3's default (for-loop) Adam in one kernel per step: 1.4 -> 0.4 ms per critic step
+            # Same update rule as SB3's default (for-loop) Adam, in one kernel per step (docs/benchmarks.md §1b)
             kwargs["optimizer_kwargs"] = {"fused": True}
         return kwargs
 
@@ -221,7 +221,7 @@ class HierarchicalPolicy(BasePolicy):
         return data
 
     def set_training_mode(self, mode: bool) -> None:
-        # SB3 switches modes twice per env step; walking every submodule each time costs ~1 ms, so skip no-op switches
+        # SB3 switches modes twice per env step and each switch walks every submodule: skip the no-op switches
         if self._training_mode is mode:
             return
         self.manager.set_training_mode(mode)

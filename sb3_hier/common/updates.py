@@ -8,11 +8,8 @@ target smoothing and ``policy_delay=1`` it is DDPG (the seed's Hierarchical-DDPG
 steps honour: the per-row ``discounts`` of n-step buffers (:func:`td_discount`) and batch-norm running statistics,
 copied into the target networks at each target update (:func:`copy_running_stats_`).
 
-Two changes from SB3 that leave every number unchanged but save time:
-
-* the critic's weights are frozen while the actor loss is back-propagated (SB3 computes those weight gradients and
-  throws them away at the next ``zero_grad``);
-* the Polyak update is one fused ``torch._foreach`` call over all parameters instead of a Python loop.
+One change from SB3 that leaves every number unchanged and does less work: the critic's weights are frozen while the
+actor loss is back-propagated (SB3 computes those weight gradients and throws them away at the next ``zero_grad``).
 """
 
 from __future__ import annotations
@@ -149,15 +146,18 @@ def frozen(module: nn.Module):
 
 
 def polyak_update_(params: Sequence[th.Tensor], target_params: Sequence[th.Tensor], tau: float) -> None:
-    """θ_target ← (1 − τ) θ_target + τ θ, for all parameters in one fused call (same numbers as SB3's loop).
+    """θ_target ← (1 − τ) θ_target + τ θ in place, tensor by tensor: the same operations as SB3's ``polyak_update``.
 
     :param params: online parameters.
     :param target_params: target parameters, same order and shapes.
     :param tau: soft-update coefficient.
+    :raises ValueError: when the two sequences differ in length.
     """
+    if len(params) != len(target_params):
+        raise ValueError(f"{len(params)} parameters but {len(target_params)} target parameters")
     with th.no_grad():
-        th._foreach_mul_(list(target_params), 1.0 - tau)
-        th._foreach_add_(list(target_params), list(params), alpha=tau)
+        for target, param in zip(target_params, params):
+            target.mul_(1.0 - tau).add_(param, alpha=tau)
 
 
 def _params(modules: Iterable[nn.Module]) -> list[th.Tensor]:

@@ -11,7 +11,8 @@ as ``terminated``, never fills ``info`` and does not seed robosuite on ``reset(s
 * ``info["is_success"]`` on every step (robosuite's ``_check_success``);
 * ``reset(seed=s)`` reseeds robosuite's generator *and* rebuilds the model once, so object sizes, robot start noise
   and object/target placement all follow from ``s`` (same seed → same episode, across instances too); unseeded
-  resets are soft (``hard_reset=False``), ~3.5 ms instead of ~0.3 s.
+  resets are soft (``hard_reset=False``: the simulation is reset without rebuilding the model; reset costs in
+  docs/benchmarks_envs.md).
 
 Actions are in ``[-1, 1]`` for every controller. The default ``JOINT_TORQUE`` controller maps them to joint torques of
 ``torque_scale`` × the Panda's actuator limits, on top of robosuite's gravity compensation, plus one gripper command
@@ -151,9 +152,10 @@ class PandaEnv(gym.Env):
     :param reward_scale: the maximum per-step reward (robosuite's normalisation); ``None`` leaves it raw.
     :param lite_physics: robosuite's ``lite_physics``: per substep ``mj_step1 → controller → mj_step2`` instead of
         ``mj_forward → controller → mj_step``, which skips one redundant forward pass (same positions/velocities
-        reach the controller); ~25 % faster. False reproduces robosuite ≤ 1.4.1 numerics.
-    :param hard_reset: rebuild the MjSim on every reset (robosuite's default, ~0.3 s per reset, resamples object
-        sizes). False (default) rebuilds only on ``reset(seed=...)``.
+        reach the controller). False reproduces robosuite ≤ 1.4.1 numerics. Throughput of both:
+        docs/benchmarks_envs.md.
+    :param hard_reset: rebuild the MjSim on every reset (robosuite's default; resamples object sizes; reset costs in
+        docs/benchmarks_envs.md). False (default) rebuilds only on ``reset(seed=...)``.
     :param initialization_noise: robosuite's joint start noise: ``"default"`` (Panda: N(0, 0.02²) rad per joint),
         ``None`` (none) or a dict ``{"magnitude": float, "type": "gaussian" | "uniform"}``.
     :param terminate_on_success: end the episode with ``terminated=True`` on the first success (off by default:
@@ -163,7 +165,7 @@ class PandaEnv(gym.Env):
     :param task_kwargs: extra keyword arguments for the robosuite environment (e.g. ``target_low``/``target_high``/
         ``success_threshold`` for Reach and PickPlace, ``table_friction``, ``placement_initializer``).
     :param cache_action_limits: compute the controller's action limits once per reset instead of three times per
-        physics substep (see :func:`cache_controller_limits`); bit-identical results, ~10 % faster.
+        physics substep (see :func:`cache_controller_limits`); bit-identical results.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -392,9 +394,9 @@ _CACHED_LIMIT_CLASSES: dict[type, type] = {}
 def cache_controller_limits(robosuite_env: Any) -> None:
     """Make each robot's composite controller compute ``action_limits`` once instead of on every call.
 
-    Profiling ``PandaEnv.step`` shows robosuite 1.5.2 spends ~12 % of a JOINT_TORQUE step rebuilding the (constant)
-    action limits: ``action_dim`` is derived from them and asserted three times per physics substep (75 times per
-    control step). The limits depend only on the controller configuration, which is fixed between resets, so the
+    robosuite 1.5.2 rebuilds the (constant) action limits whenever they are read: ``action_dim`` is derived from them
+    and asserted three times per physics substep (75 times per control step; the profile is in
+    docs/benchmarks_envs.md). The limits depend only on the controller configuration, which is fixed between resets, so the
     value the real property returns is stored and served from then on: every number the simulation computes is
     unchanged (tested bit for bit). robosuite re-creates its controllers on every reset, so call this after each
     reset; each controller class gets one cached subclass, and ``cls.__mro__`` keeps ``isinstance`` checks working.

@@ -1,6 +1,6 @@
 """A fast 2-D point mass that must reach a far target: the long-horizon, sparse-reward task where sub-goals pay.
 
-Pure numpy, tens of thousands of steps per second, so tests, docs and quick learning benchmarks run in seconds.
+Pure numpy (no simulator), so tests, docs and quick learning benchmarks run in seconds.
 """
 
 from __future__ import annotations

@@ -30,6 +30,7 @@ from sb3_hier.tuning.storage import ClaimLock, StorageSpec, make_storage, parse_
 
 with require("tune", feature=__name__):
     import optuna
+    from optuna.storages import BaseStorage
     from optuna.trial import FrozenTrial, TrialState
 
 
@@ -210,15 +211,20 @@ def _goal_ranges(s: TuneSettings) -> list[float] | None:
         env.close()
 
 
-def open_study(s: TuneSettings, worker: int = 0, create: bool = False) -> optuna.Study:
+def _make_storage(s: TuneSettings) -> BaseStorage:
+    return make_storage(s.spec, heartbeat_interval=s.heartbeat_interval, grace_period=s.grace_period)
+
+
+def open_study(s: TuneSettings, worker: int = 0, create: bool = False, storage: BaseStorage | None = None) -> optuna.Study:
     """Load (or create) the study of ``s`` with this worker's sampler and the pruner.
 
     :param s: settings.
     :param worker: worker index (sampler seeds differ between workers).
     :param create: create the study when missing, and check that an existing one was made for the same algo/env.
+    :param storage: the opened storage of ``s.spec`` (``None``: open it here).
     :raises ValueError: when an existing study was created for another algorithm or env.
     """
-    storage = make_storage(s.spec, heartbeat_interval=s.heartbeat_interval, grace_period=s.grace_period)
+    storage = _make_storage(s) if storage is None else storage
     pruner = make_pruner(s.pruner, s.timesteps, s.n_evaluations, s.startup_trials)
     if create:
         study = optuna.create_study(storage=storage, study_name=s.name, direction="maximize", load_if_exists=True)
@@ -315,13 +321,23 @@ def _worker_entry(s: TuneSettings, worker: int) -> None:
         pass
 
 
-def _recover_sqlite(study: optuna.Study) -> int:
-    """On SQLite (one process, which holds the study's lock now), a RUNNING trial belongs to a dead process: fail it
-    and re-queue its parameters. Returns how many were recovered."""
+def _recover_sqlite(study: optuna.Study, storage: BaseStorage) -> int:
+    """On SQLite (one process, which holds the study's lock now), a RUNNING trial belongs to a dead process: mark it
+    interrupted, fail it and re-queue its parameters. Returns how many were recovered.
+
+    Optuna's ``Study`` has no call that edits a trial this process did not start (``Study.tell`` fails it, but runs the
+    sampler's ``after_trial`` for it and cannot set a user attribute), so this goes through the storage's public
+    :class:`optuna.storages.BaseStorage` methods, as the heartbeat's ``fail_stale_trials`` does.
+
+    :param study: the study, opened on ``storage``.
+    :param storage: its storage.
+    """
+    study_id = storage.get_study_id_from_name(study.study_name)
     n = 0
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        study._storage.set_trial_user_attr(t._trial_id, INTERRUPTED_ATTR, True)
-        study._storage.set_trial_state_values(t._trial_id, state=TrialState.FAIL)
+        trial_id = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+        storage.set_trial_user_attr(trial_id, INTERRUPTED_ATTR, True)
+        storage.set_trial_state_values(trial_id, state=TrialState.FAIL)
         study.enqueue_trial(t.params, user_attrs={k: v for k, v in t.user_attrs.items() if k != INTERRUPTED_ATTR})
         n += 1
     return n
@@ -373,9 +389,10 @@ def tune(settings: TuneSettings, export: bool = True) -> TuneResult:
     study: optuna.Study | None = None
     c: dict[str, int] = {}
     try:
-        study = open_study(settings, create=True)
+        storage = _make_storage(settings)
+        study = open_study(settings, create=True, storage=storage)
         if guard is not None:
-            _recover_sqlite(study)
+            _recover_sqlite(study, storage)
         logging.getLogger("optuna").setLevel(logging.WARNING)
         if settings.jobs == 1:
             run_worker(settings, 0)
