@@ -21,6 +21,7 @@ from sb3_hier.experiments.sweep import run_dir, sweep
 from sb3_hier.experiments.train import read_evaluations, train
 
 ENV = "sb3_hier/PointMassDense-v0"
+REACH = "sb3_hier/PandaReach-v0"
 TINY = ["policy_kwargs=dict(net_arch=[16, 16])", "learning_starts=50", "batch_size=16"]
 TINY_H = [*TINY, "manager_batch_size=8", "manager_period=5"]
 EVAL = {"eval_freq": 100, "eval_episodes": 2}
@@ -50,6 +51,8 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
     for env_id in cfg.registered_env_ids():
         hp = cfg.load_config(algo, env_id)
         model_kwargs, run = cfg.resolve(algo, hp, action_dim=7)
+        if env_id == REACH:
+            continue  # rl-zoo3's reaching settings, pinned by test_reach_configs_share_the_reaching_settings
         assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
         assert model_kwargs["buffer_size"] == 1_000_000
         assert model_kwargs["gamma"] == 0.99 and model_kwargs["tau"] == 0.005
@@ -79,6 +82,23 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
             assert {k: v for k, v in torque[0].items() if k != "action_noise"} == {
                 k: v for k, v in model_kwargs.items() if k != "action_noise"
             }
+
+
+@pytest.mark.parametrize("folder", ["", "torque"])
+def test_reach_configs_share_the_reaching_settings(folder):
+    """Every algorithm gets the same Reach settings (a fair comparison), in both controllers."""
+    controller = "JOINT_TORQUE" if folder else "OSC_POSITION"
+    for algo in sorted(cfg.ALGOS):
+        path = cfg.DEFAULT_CONFIG_DIR / folder / f"{algo}.yml"
+        model_kwargs, run = cfg.resolve(algo, cfg.load_config(algo, REACH, path), action_dim=4)
+        assert run["env_kwargs"] == {"controller": controller, "horizon": 50}
+        assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (1e-3, 0.95, 0.05)
+        assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64]} and model_kwargs["learning_starts"] == 1000
+        if algo in ("sac", "hsac"):
+            assert model_kwargs["ent_coef"] == "auto"
+        if algo.startswith("h"):
+            assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
+            assert model_kwargs["manager_tau"] == 0.05
 
 
 def test_config_errors_list_the_valid_choices(tmp_path):

@@ -34,12 +34,21 @@ sb3_hier/PointMass-v0: &point
 sb3_hier/PointMassDense-v0:
   <<: *point
 
-sb3_hier/PandaReach-v0: &panda
+# Reach: rl-zoo3's settings for reaching tasks (FetchReach / PandaReach: gamma 0.95, lr 1e-3, tau 0.05), horizon
+# 50 and small networks, the same for every algorithm (docs/benchmarks.md §3).
+sb3_hier/PandaReach-v0:
+  <<: *default
+  n_timesteps: !!float 3e4
+  learning_starts: 1000
+  learning_rate: !!float 1e-3
+  gamma: 0.95
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
+
+sb3_hier/PandaLift-v0: &panda
   <<: *default
   env_kwargs: "dict(controller='OSC_POSE')"
-
-sb3_hier/PandaLift-v0:
-  <<: *panda
 
 sb3_hier/PandaPickPlace-v0:
   <<: *panda
