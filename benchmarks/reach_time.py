@@ -1,0 +1,109 @@
+"""Wall-clock time to 90 % deterministic success on Panda Reach: HierarchicalSAC vs SB3 SAC vs sbx SAC, one run each.
+
+Every algorithm trains with the Reach settings of ``zoo_configs/`` (the same hyperparameters and networks; sbx SAC
+gets SB3 SAC's), one torch/JAX thread, one after the other in this process, so the machine, the env and the
+evaluation episodes are the same for all. Training runs in chunks of ``--eval-freq`` env steps; after each chunk the
+deterministic policy (and the stochastic one) is evaluated on ``--eval-episodes`` seeded episodes. The training clock
+stops during evaluations, so ``train_s`` is time spent in ``learn()`` only. A run stops at ``--timesteps`` or once it
+has reached ``--threshold`` success ``--patience`` evaluations in a row. Prints and writes (``--out``) per run: steps
+and training seconds to the threshold, steps/s, and every evaluation.
+
+Run it on an idle machine (nothing else running)::
+
+    OMP_NUM_THREADS=1 python benchmarks/reach_time.py --algos sac sbx hsac --seeds 0 --out results/reach_time
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+ENV = "sb3_hier/PandaReach-v0"
+
+
+def make_model(algo: str, seed: int) -> Any:
+    import gymnasium as gym
+
+    from sb3_hier.experiments import config as cfg
+
+    zoo_algo = "sac" if algo == "sbx" else algo
+    model_kwargs, run = cfg.resolve(zoo_algo, cfg.load_config(zoo_algo, ENV), action_dim=4)
+    env = gym.make(ENV, **run["env_kwargs"])
+    if algo == "sbx":
+        from sbx import SAC as SbxSAC
+
+        return SbxSAC(run["policy"], env, seed=seed, **model_kwargs), run["env_kwargs"]
+    return cfg.check_algo(algo)(run["policy"], env, seed=seed, **model_kwargs), run["env_kwargs"]
+
+
+def run_one(algo: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
+    import gymnasium as gym
+
+    from sb3_hier.common.evaluation import evaluate_success
+
+    model, env_kwargs = make_model(algo, seed)
+    eval_env = gym.make(ENV, **env_kwargs)
+    train_s, rows, streak = 0.0, [], 0
+    reached: dict[str, float] | None = None
+    while model.num_timesteps < args.timesteps:
+        start = time.perf_counter()
+        model.learn(args.eval_freq, reset_num_timesteps=False)
+        train_s += time.perf_counter() - start
+        det = evaluate_success(model, eval_env, args.eval_episodes, 10_000, deterministic=True)
+        sto = evaluate_success(model, eval_env, args.eval_episodes, 10_000, deterministic=False)
+        row = {"timesteps": model.num_timesteps, "train_s": round(train_s, 1)}
+        row |= {"det_success": det["success_rate"], "stoch_success": sto["success_rate"]}
+        rows.append(row)
+        print(json.dumps({"algo": algo, "seed": seed, **row}), flush=True)
+        streak = streak + 1 if row["det_success"] >= args.threshold else 0
+        if reached is None and row["det_success"] >= args.threshold:
+            reached = {"timesteps": row["timesteps"], "train_s": row["train_s"]}
+        if streak >= args.patience:
+            break
+    return {
+        "algo": algo,
+        "seed": seed,
+        "steps_to_threshold": None if reached is None else reached["timesteps"],
+        "train_s_to_threshold": None if reached is None else reached["train_s"],
+        "steps_per_s": round(model.num_timesteps / train_s, 1),
+        "evaluations": rows,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--algos", nargs="+", default=["sac", "sbx", "hsac"], help="of sac, sbx, hsac, ddpg, hddpg")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--timesteps", type=int, default=30_000)
+    parser.add_argument("--eval-freq", type=int, default=2_500)
+    parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--threshold", type=float, default=0.9)
+    parser.add_argument("--patience", type=int, default=2, help="stop after this many evaluations at the threshold")
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    import torch as th
+
+    import sb3_hier  # noqa: F401  (registers the env ids)
+
+    th.set_num_threads(1)
+    os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+    results = [run_one(algo, seed, args) for seed in args.seeds for algo in args.algos]
+    print(f"\n{'algo':>6} {'seed':>4} {'steps to 90%':>13} {'train s to 90%':>15} {'steps/s':>8}")
+    for r in results:
+        steps = "not reached" if r["steps_to_threshold"] is None else str(r["steps_to_threshold"])
+        secs = "-" if r["train_s_to_threshold"] is None else f"{r['train_s_to_threshold']:.0f}"
+        print(f"{r['algo']:>6} {r['seed']:>4} {steps:>13} {secs:>15} {r['steps_per_s']:>8}")
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+        (args.out / "reach_time.json").write_text(json.dumps({"commit": commit, "args": vars(args) | {"out": str(args.out)},
+                                                              "results": results}, indent=2))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
