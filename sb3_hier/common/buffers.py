@@ -6,15 +6,21 @@ ends), so this buffer keeps the pending segment of each env separately and appen
 
 A row holds HIRO's high-level transition (s_t, g_t, R, s_{t+k}, done) plus the recorded segment
 s_t … s_{t+k−1} and a_t … a_{t+k−1} (k ≤ c), which the off-policy correction replays under candidate goals.
+
+For ``manager_sliding_windows`` a row also keeps the segment's per-step (scaled) env rewards and a link to the same
+env's next segment of the same episode, so that :meth:`ManagerSegmentBuffer.get_windows` can build, at sample time,
+the manager transition of a window of the same length that starts at any env step of the segment, not only at the
+manager's decision (see its docstring for the equations).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
 
+from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.validation import check_int
 
 
@@ -85,7 +91,35 @@ class ManagerSegmentBuffer:
         self.segment_observations = np.zeros((n, c, obs_dim), dtype=np.float32)
         self.segment_actions = np.zeros((n, c, action_dim), dtype=np.float32)
         self.segment_lengths = np.zeros(n, dtype=np.int64)
+        #: R_i = scale × r_i per step (padded with 0): Σ_{i<k} R_i = ``rewards`` (float32 rounding aside)
+        self.segment_rewards = np.zeros((n, c), dtype=np.float32)
+        #: the row of the same env's next segment in the same episode (-1: none; valid only while its serial matches)
+        self.next_row = np.full(n, -1, dtype=np.int64)
+        #: serial of every stored segment (0, 1, 2, … in storage order) and of the linked one: a link is stale once
+        #: the ring has overwritten its row (row_serials[next_row] != next_serials)
+        self.row_serials = np.full(n, -1, dtype=np.int64)
+        self.next_serials = np.full(n, -1, dtype=np.int64)
+        self._serial = 0
         self.reset_pending()
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle a buffer, also one saved before per-step rewards and links existed (``save_replay_buffer``).
+
+        Its rows get no link and an invalid serial, which :meth:`get_windows` reads as "offset 0 only" (their per-step
+        rewards are unknown); rows stored after loading have both. Its unfinished segments are dropped, as
+        ``load_replay_buffer`` does with every file.
+
+        :param state: the pickled ``__dict__``.
+        """
+        self.__dict__.update(state)
+        if "segment_rewards" not in state:
+            n = self.buffer_size
+            self.segment_rewards = np.zeros((n, self.segment_length), dtype=np.float32)
+            self.next_row = np.full(n, -1, dtype=np.int64)
+            self.row_serials = np.full(n, -1, dtype=np.int64)
+            self.next_serials = np.full(n, -1, dtype=np.int64)
+            self._serial = 0
+            self.reset_pending()
 
     # ------------------------------------------------------------------ pending segments (one per env)
     def reset_pending(self, n_envs: int | None = None) -> None:
@@ -103,6 +137,11 @@ class ManagerSegmentBuffer:
         self._pending_actions = np.zeros((e, c, self.action_dim), dtype=np.float32)
         self._pending_length = np.zeros(e, dtype=np.int64)
         self._pending_active = np.zeros(e, dtype=bool)
+        self._pending_step_rewards = np.zeros((e, c), dtype=np.float32)
+        # per env, the row (and serial) of its last stored segment while its episode goes on (-1: none). Forgetting
+        # it here breaks the link chain: after a reset outside an episode end the next segment starts a new episode.
+        self._last_row = np.full(e, -1, dtype=np.int64)
+        self._last_serial = np.full(e, -1, dtype=np.int64)
 
     def start_segment(self, env_idx: np.ndarray, obs: np.ndarray, goal: np.ndarray) -> None:
         """Open a segment for each env in ``env_idx`` at observation s_t with the manager's goal g_t.
@@ -134,6 +173,7 @@ class ManagerSegmentBuffer:
         self._pending_obs[rows, steps] = obs
         self._pending_actions[rows, steps] = actions
         self._pending_reward += rewards
+        self._pending_step_rewards[rows, steps] = rewards
         self._pending_length += 1
         return self._pending_length.copy()
 
@@ -160,6 +200,18 @@ class ManagerSegmentBuffer:
         self.segment_observations[p, :k] = self._pending_obs[env_idx, :k]
         self.segment_actions[p, :k] = self._pending_actions[env_idx, :k]
         self.segment_lengths[p] = k
+        self.segment_rewards[p] = 0.0
+        self.segment_rewards[p, :k] = self._pending_step_rewards[env_idx, :k]
+        serial = self._serial
+        self._serial += 1
+        self.row_serials[p], self.next_row[p], self.next_serials[p] = serial, -1, -1
+        previous = int(self._last_row[env_idx])
+        # link the env's previous segment to this one, unless the ring has overwritten it since (this write included)
+        if previous >= 0 and self.row_serials[previous] == self._last_serial[env_idx]:
+            self.next_row[previous], self.next_serials[previous] = p, serial
+        episode_over = terminated or truncated
+        self._last_row[env_idx] = -1 if episode_over else p
+        self._last_serial[env_idx] = -1 if episode_over else serial
         self._pending_active[env_idx] = False
         self._pending_length[env_idx] = 0
         self.pos = (self.pos + 1) % self.buffer_size
@@ -210,14 +262,144 @@ class ManagerSegmentBuffer:
         :param inds: row indices.
         """
         mask = np.arange(self.segment_length)[None, :] < self.segment_lengths[inds][:, None]
-        data = (
+        return self._samples(
             self.observations[inds],
             self.goals[inds],
             self.next_observations[inds],
-            (self.dones[inds] * (1.0 - self.timeouts[inds])).reshape(-1, 1),
-            self.rewards[inds].reshape(-1, 1),
+            self.dones[inds] * (1.0 - self.timeouts[inds]),
+            self.rewards[inds],
             self.segment_observations[inds],
             self.segment_actions[inds],
+            mask,
+        )
+
+    def _samples(
+        self,
+        observations: np.ndarray,
+        goals: np.ndarray,
+        next_observations: np.ndarray,
+        dones: np.ndarray,
+        rewards: np.ndarray,
+        segment_observations: np.ndarray,
+        segment_actions: np.ndarray,
+        mask: np.ndarray,
+    ) -> ManagerSamples:
+        """Numpy fields (``dones`` already without the time-limit truncations) as a batch of tensors."""
+        data = (
+            observations,
+            goals,
+            next_observations,
+            dones.reshape(-1, 1),
+            rewards.reshape(-1, 1),
+            segment_observations,
+            segment_actions,
             mask.astype(np.float32),
         )
         return ManagerSamples(*(th.as_tensor(x, device=self.device) for x in data))
+
+    # ------------------------------------------------------------------ sliding windows (manager_sliding_windows)
+    def next_rows(self, rows: np.ndarray) -> np.ndarray:
+        """The row of the same env's next segment in the same episode, for each of ``rows``.
+
+        :param rows: row indices.
+        :return: int64 rows, -1 where there is none: the episode ended at the row's end, the env was reset
+            (:meth:`reset_pending`), the next segment is not stored yet, or the ring has overwritten it.
+        """
+        rows = np.asarray(rows, dtype=np.int64)
+        q = self.next_row[rows]
+        # a link holds only while its row still holds the segment it was made for (FIFO overwrites the older row p
+        # first, so this only guards against a change of that order)
+        valid = (q >= 0) & (self.row_serials[np.maximum(q, 0)] == self.next_serials[rows])
+        return np.where(valid, q, -1)
+
+    def sample_windows(self, batch_size: int, goal_dims: np.ndarray) -> ManagerSamples:
+        """Sample ``batch_size`` manager transitions of windows that start at any env step (:meth:`get_windows`).
+
+        A row p is drawn uniformly (as :meth:`sample` does) and an offset j uniformly in [0, k_p), both from numpy's
+        global generator (seeded by SB3's ``set_random_seed``). Rows of a buffer saved before per-step rewards were
+        stored get j = 0.
+
+        :param batch_size: number of transitions.
+        :param goal_dims: goal dims into the observation.
+        """
+        upper = self.size()
+        if upper == 0:
+            raise RuntimeError("cannot sample from an empty manager buffer")
+        rows = np.random.randint(0, upper, size=batch_size)
+        offsets = np.random.randint(0, self.segment_lengths[rows])
+        offsets = np.where(self.row_serials[rows] >= 0, offsets, 0)
+        return self.get_windows(rows, offsets, goal_dims)
+
+    def get_windows(self, rows: np.ndarray, offsets: np.ndarray, goal_dims: np.ndarray) -> ManagerSamples:
+        """The manager transitions of the windows that start ``offsets`` steps into the segments at ``rows``.
+
+        Row p holds s_t … s_{t+k−1} (k = k_p); the window at offset j covers the k steps t+j … t+j+k−1: steps
+        j … k−1 of p, then the first m = min(j, k_q) steps of the same env's next segment q in the same episode
+        (m = 0 when there is none: the episode ended at p's end, the env was reset, or the ring overwrote q; the
+        window is then cut at p's end, as a segment is cut at an episode end). With L = k − j + m steps:
+
+        * s = s_{t+j}; next observation = the one after the window's last step: s_{t+k} (m = 0), q's next
+          observation (m = k_q: the window reaches q's end) or q's step m;
+        * R = Σ of the window's per-step rewards (each already × ``manager_reward_scale``, as the stored sums);
+        * done / timeout = those of the row whose end the window reaches (p when m = 0, q when m = k_q), else 0;
+        * g = g_p + s_t[dims] − s_{t+j}[dims]: HIRO's goal transition applied j times from p's decision (it
+          telescopes), i.e. the goal the worker was pursuing at the window's first step. A re-plan always opens a
+          new segment, so within p nothing else changed the worker's goal;
+        * segment observations / actions / mask = the window's L steps, zero-padded to c.
+
+        j = 0 returns row p exactly as :meth:`get` does. For j > 0 the steps taken from q were acted under q's goal,
+        not under g's continuation: the off-policy correction, which relabels every sampled manager transition, picks
+        the goal that best explains the whole window under the current worker.
+
+        :param rows: row indices p, ``(n,)``.
+        :param offsets: offsets j, ``0 <= j < k_p``, ``(n,)``.
+        :param goal_dims: goal dims into the observation.
+        :raises ValueError: an offset outside [0, k_p), or j > 0 on a row loaded without per-step rewards.
+        """
+        rows, j = np.asarray(rows, dtype=np.int64), np.asarray(offsets, dtype=np.int64)
+        dims = np.asarray(goal_dims, dtype=np.int64)
+        k = self.segment_lengths[rows]
+        if np.any(j < 0) or np.any(j >= k):
+            raise ValueError("offsets: every offset j must lie in [0, k) of its segment")
+        if np.any((j > 0) & (self.row_serials[rows] < 0)):
+            raise ValueError("offsets: rows loaded from a buffer saved without per-step rewards only allow j = 0")
+        c = self.segment_length
+        q = self.next_rows(rows)
+        linked = q >= 0
+        q = np.where(linked, q, rows)  # any valid index where there is no q: its steps are never read then
+        k_q = np.where(linked, self.segment_lengths[q], 0)
+        m = np.minimum(j, k_q)  # steps the window takes from q
+        tail = k - j  # steps it takes from p
+        steps = np.arange(c)[None, :]
+        in_p = steps < tail[:, None]
+        mask = steps < (tail + m)[:, None]
+        src_row = np.where(in_p, rows[:, None], q[:, None])
+        src_step = np.where(mask, np.where(in_p, j[:, None] + steps, steps - tail[:, None]), 0)
+
+        def window(array: np.ndarray) -> np.ndarray:
+            # the window's steps gathered from p and q, zero past its length L
+            gathered = array[src_row, src_step]
+            keep = mask.reshape(mask.shape + (1,) * (gathered.ndim - 2))
+            return np.where(keep, gathered, 0.0).astype(np.float32)
+
+        start = j == 0  # the stored transition itself, bit for bit (no float round trip through sums and goals)
+        seg_obs = window(self.segment_observations)
+        obs = np.where(start[:, None], self.observations[rows], seg_obs[:, 0])
+        goals = self.goals[rows]
+        goals = np.where(start[:, None], goals, goal_transition(self.observations[rows], goals, seg_obs[:, 0], dims))
+        rewards = np.where(start, self.rewards[rows], window(self.segment_rewards).sum(axis=1))
+        reaches_q_end = (m > 0) & (m == k_q)
+        inside_q = (m > 0) & (m < k_q)
+        end = np.where(reaches_q_end, q, rows)  # the row whose end the window reaches (unless inside_q)
+        next_obs = np.where(inside_q[:, None], self.segment_observations[q, m], self.next_observations[end])
+        ended = np.where(inside_q, 0.0, self.dones[end] * (1.0 - self.timeouts[end]))
+        return self._samples(
+            obs.astype(np.float32),
+            goals.astype(np.float32),
+            next_obs.astype(np.float32),
+            ended.astype(np.float32),
+            rewards.astype(np.float32),
+            seg_obs,
+            window(self.segment_actions),
+            mask,
+        )

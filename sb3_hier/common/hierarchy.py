@@ -118,6 +118,13 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param manager_reward_scale: R = scale × Σ env rewards over the segment. Default 0.1 (HIRO): the sum over c = 10
         steps is then on the scale of one env reward, so the manager's Q-values and losses stay comparable to a flat
         agent's whatever c is.
+    :param manager_sliding_windows: train the manager on c-step windows that start at every env step, not only at its
+        decisions: about c times more high-level transitions from the same experience; each window is relabeled by
+        the off-policy correction like any manager transition. A window starting j steps after a decision takes the
+        rest of that segment and the first j steps of the same env's next one (cut at an episode end), is paid the
+        scaled sum of its env rewards and starts from the goal the worker was pursuing at its first step,
+        g + s_t − s_{t+j} (:meth:`~sb3_hier.common.buffers.ManagerSegmentBuffer.get_windows`). Off by default
+        (``False``: the manager's minibatch, and every random draw, are those of the plain algorithm) until measured.
     :param intrinsic_reward_scale: the worker's reward is ``scale × −‖s + g − s'‖``.
     :param worker_env_reward_weight: fraction of the env reward added to the worker's reward (default 0: pure HIRO).
     :param worker_hindsight_fraction: fraction of every worker minibatch replaced by hindsight transitions
@@ -207,6 +214,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         manager_ent_coef_learning_rate: float | None = 3e-3,
         manager_target_entropy: float | str = 0.0,
         manager_reward_scale: float = 0.1,
+        manager_sliding_windows: bool = False,
         intrinsic_reward_scale: float = 1.0,
         worker_env_reward_weight: float = 0.0,
         worker_hindsight_fraction: float = 0.0,
@@ -273,6 +281,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
         self.manager_target_entropy = manager_target_entropy
         self.manager_reward_scale = manager_reward_scale
+        self.manager_sliding_windows = manager_sliding_windows
         self.intrinsic_reward_scale = intrinsic_reward_scale
         self.worker_env_reward_weight = worker_env_reward_weight
         self.worker_hindsight_fraction = worker_hindsight_fraction
@@ -668,7 +677,10 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def _manager_gradient_step(self) -> dict[str, th.Tensor]:
         """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
-        data = self.manager_buffer.sample(self.manager_batch_size)
+        if self.manager_sliding_windows:
+            data = self.manager_buffer.sample_windows(self.manager_batch_size, self._goal_dims_np)
+        else:
+            data = self.manager_buffer.sample(self.manager_batch_size)  # the plain algorithm's batch and random draws
         goals = data.goals
         logs: dict[str, th.Tensor] = {}
         if self.relabel:

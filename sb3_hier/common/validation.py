@@ -222,6 +222,11 @@ def check_hierarchy_arguments(model: Any) -> None:
         model.manager_ent_coef_learning_rate = check_float(
             "manager_ent_coef_learning_rate", model.manager_ent_coef_learning_rate, minimum=0.0, strict=True
         )
-    for name in ("worker_bootstraps_through_termination", "replan_on_subgoal_reached", "hide_goal_dims_from_worker"):
+    for name in (
+        "worker_bootstraps_through_termination",
+        "replan_on_subgoal_reached",
+        "hide_goal_dims_from_worker",
+        "manager_sliding_windows",
+    ):
         check_bool(name, getattr(model, name))
     check_bool_or_auto("fused_updates", model.fused_updates)
