@@ -1,6 +1,7 @@
 """Installs like SB3: a light core, extras for the rest, one clear error naming a missing extra, configs in the wheel."""
 
 import ast
+import pickle
 import re
 import shutil
 import subprocess
@@ -123,6 +124,9 @@ def test_require_names_the_extra_and_what_needs_it(monkeypatch):
         with require("plots", feature="sb3-hier plot"), require("zoo", feature="a module"):
             import yaml  # noqa: F401
     assert info.value.extras == ("plots", "zoo") and info.value.name == "yaml"
+    # it survives pickling, as when a worker process (SubprocVecEnv, a process pool) sends it back to its parent
+    back = pickle.loads(pickle.dumps(info.value))
+    assert (type(back), str(back), back.name, back.extras) == (MissingExtraError, str(info.value), "yaml", ("plots", "zoo"))
     # a module in no extra (a bug, a user's package) passes through unchanged
     with pytest.raises(ModuleNotFoundError) as info:
         with require("zoo"):

@@ -43,6 +43,11 @@ class MissingExtraError(ModuleNotFoundError):
         super().__init__(message, name=name)
         self.extras = extras
 
+    def __reduce__(self) -> tuple[type, tuple[str, str | None, tuple[str, ...]]]:
+        # Exceptions pickle as cls(*args), i.e. with the message alone; a worker process (SubprocVecEnv, a process
+        # pool) must be able to send this one back to its parent.
+        return (type(self), (str(self), self.name, self.extras))
+
 
 def install_hint(*extras: str) -> str:
     """The pip command that installs ``extras``, e.g. ``pip install "sb3-hier[zoo,plots]"``.
