@@ -56,7 +56,8 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
         assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
         assert model_kwargs["buffer_size"] == 1_000_000
         assert model_kwargs["gamma"] == 0.99 and model_kwargs["tau"] == 0.005
-        assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]}
+        maze = env_id.startswith("sb3_hier/PointUMaze")  # the networks of the measured maze runs
+        assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64] if maze else [256, 256]}
         assert run["monitor_kwargs"] == {"info_keywords": ("is_success",)}
         if algo.startswith("h"):
             assert model_kwargs["manager_learning_rate"] == 3e-4 and model_kwargs["manager_batch_size"] == 128
@@ -98,7 +99,7 @@ def test_reach_configs_share_the_reaching_settings(folder):
             assert model_kwargs["ent_coef"] == "auto"
         if algo.startswith("h"):
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
-            assert model_kwargs["manager_tau"] == 0.05
+            assert model_kwargs["manager_tau"] == 0.05 and model_kwargs["manager_sliding_windows"] is True
 
 
 def test_config_errors_list_the_valid_choices(tmp_path):

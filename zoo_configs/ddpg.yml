@@ -16,6 +16,18 @@ default: &default
   policy_kwargs: "dict(net_arch=[256, 256])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
+sb3_hier/PointUMaze-v0: &maze
+  <<: *default
+  n_timesteps: !!float 2e5
+  learning_starts: 1000
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (benchmarks.md §2)
+
+sb3_hier/PointUMaze2x-v0:
+  <<: *maze
+
+sb3_hier/PointUMazeSparse-v0:
+  <<: *maze
+
 sb3_hier/PointMass-v0: &point
   <<: *default
   n_timesteps: !!float 2e5

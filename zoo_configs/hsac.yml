@@ -31,6 +31,7 @@ sb3_hier/PointUMaze-v0: &maze
   <<: *default
   n_timesteps: !!float 2e5
   learning_starts: 1000
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (benchmarks.md §2)
 
 sb3_hier/PointUMaze2x-v0:
   <<: *maze
@@ -60,6 +61,7 @@ sb3_hier/PandaReach-v0:
   manager_learning_rate: !!float 1e-3
   manager_gamma: 0.95
   manager_tau: 0.05
+  manager_sliding_windows: true       # c-step windows from every step: 10x the manager's data (benchmarks.md §3)
   env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
 
 sb3_hier/PandaLift-v0: &panda

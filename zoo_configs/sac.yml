@@ -19,6 +19,7 @@ sb3_hier/PointUMaze-v0: &maze
   <<: *default
   n_timesteps: !!float 2e5
   learning_starts: 1000
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (benchmarks.md §2)
 
 sb3_hier/PointUMaze2x-v0:
   <<: *maze
