@@ -1,11 +1,11 @@
 """Command line of sb3_hier: ``sb3-hier <command>`` or ``python -m sb3_hier <command>``.
 
-``quickstart`` is the main job on a small embedded default: train HierarchicalSAC on HIRO's deceptive U-maze (or
-any registered env, e.g. ``sb3_hier/PandaReach-v0``) with the settings of ``zoo_configs/``, evaluating the deterministic and the stochastic policy as it
-learns, then print the learning curve as a table, write it as ``learning_curve.png`` and save the model. It is
-``sb3-hier train`` with a short budget, so its run folder is like any other (resumable, readable by ``sb3-hier
-evaluate / robustness / plot``). The experiment verbs
-``train``, ``evaluate``, ``robustness``, ``plot``, ``plot-subgoals``, ``sweep`` and ``package`` live in
+``quickstart`` is the main job on a small embedded default: train HierarchicalSAC on HIRO's deceptive U-maze
+(or any registered env, e.g. ``sb3_hier/PandaReach-v0``) with the settings of ``zoo_configs/``, evaluating the
+deterministic and the stochastic policy as it learns; then print the learning curve as a table, write it as
+``learning_curve.png`` and save the model. It is ``sb3-hier train`` with a short budget, so its run folder is like
+any other (resumable, read by ``sb3-hier evaluate / robustness / plot``). The experiment verbs ``train``,
+``evaluate``, ``robustness``, ``plot``, ``plot-subgoals``, ``sweep`` and ``package`` live in
 :mod:`sb3_hier.experiments` (see docs/experiments.md).
 """
 
@@ -79,7 +79,7 @@ def quickstart(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sb3-hier", description="Hierarchical SAC for Stable-Baselines3 and robosuite")
     sub = parser.add_subparsers(dest="command", required=True)
-    q = sub.add_parser("quickstart", help="train on a small default task (the deceptive U-maze), show the learning curve, save")
+    q = sub.add_parser("quickstart", help="train on a small default task (a deceptive U-maze), show the learning curve, save")
     q.add_argument("--env", default=DEFAULT_ENV, help=f"registered env id (default {DEFAULT_ENV})")
     q.add_argument("--algo", default="hsac", choices=["hsac", "hddpg", "sac", "ddpg"])
     q.add_argument("--timesteps", type=int, default=QUICKSTART_TIMESTEPS)

@@ -336,7 +336,14 @@ def test_robustness_noise_column_reuses_old_force_cache_and_skips_the_expert(swe
     assert float(rows["noise 5"]["mean_return"]) == pytest.approx(noisy) and float(rows["noise 5"]["noise"]) == 5.0
     assert noisy != pytest.approx(evaluate(run, episodes=3)[0]["mean_return"])
     cache = json.loads((run / "robustness.json").read_text())
-    assert cache[old_key] == sentinel and set(cache) == {old_key, old_key + "|noise=5.0"}
+    assert cache[old_key] == sentinel and set(cache) == {old_key, old_key + "|noise=5.0", "model"}
+    assert cache["model"] == {"num_timesteps": 200}
+    # the cells belong to that model: once the run has trained further (resumed, extended) they are measured again
+    meta = json.loads((run / "run.json").read_text())
+    (run / "run.json").write_text(json.dumps({**meta, "num_timesteps": 400}))
+    assert main(["robustness", str(run), "--force", "0", "--episodes", "3", "--out", str(tmp_path / "rob2")]) == 0
+    again = json.loads((run / "robustness.json").read_text())
+    assert again["model"] == {"num_timesteps": 400} and again[old_key] != sentinel and old_key + "|noise=5.0" not in again
     agg = _csv(rob / "robustness.csv")
     assert [a["perturbation"] for a in agg] == ["0 N", "noise 5"] and agg[1]["noise"] == "5.0"
     md = (rob / "robustness.md").read_text()

@@ -22,7 +22,7 @@ ENV = "sb3_hier/PandaReach-v0"
 def reach_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reach") / "sac"
     train("sac", ENV, out, timesteps=60, hparams=["policy_kwargs=dict(net_arch=[16])", "learning_starts=40", "batch_size=8"],
-          env_kwargs={"horizon": 20}, eval_freq=0, eval_episodes=1)  # fmt: skip
+          env_kwargs={"controller": "OSC_POSE", "horizon": 20}, eval_freq=0, eval_episodes=1)  # fmt: skip
     return out
 
 
@@ -43,7 +43,7 @@ def test_robustness_table_and_package_on_panda(reach_run, tmp_path):
     results = json.loads((tmp_path / "pkg" / "results.json").read_text())
     assert list(results["per_force"]) == ["0.0", "5.0", "10.0", "15.0"]  # the seed's levels by default on Panda
     cached = json.loads((reach_run / "robustness.json").read_text())
-    assert len(cached) == 4  # 0 and 15 from robustness, 5 and 10 added by package
+    assert len(cached) == 5  # 0 and 15 from robustness, 5 and 10 added by package, and the model they belong to
     assert pkg["config"]["env_kwargs"] == {"controller": "OSC_POSE", "horizon": 20}
 
 
@@ -68,6 +68,7 @@ def test_robustness_noise_friction_columns_and_expert_row_on_panda(reach_run, tm
         "force=0.0|episodes=1|seed=10000|deterministic=True",
         "force=0.0|episodes=1|seed=10000|deterministic=True|noise=0.5",
         "force=0.0|episodes=1|seed=10000|deterministic=True|friction=0.5-1.5",
+        "model",
     }
     # the expert row: ScriptedExpert on the run's env kwargs (OSC_POSE, horizon 20), the same seeded episode
     env = gym.make(ENV, controller="OSC_POSE", horizon=20)

@@ -107,7 +107,7 @@ def plot_learning_curves(rows: Sequence[dict[str, Any]], path: str | Path, title
             for ax, key, label in ((axes[i, 0], "success", "success rate"), (axes[i, 1], "return", "evaluation return")):
                 m = np.array([r[f"{key}_mean"] for r in rs])
                 ci = np.array([r[f"{key}_ci95"] for r in rs])
-                (line,) = ax.plot(t, m, label=f"{algo} ({n} seeds)", linewidth=1.8)
+                (line,) = ax.plot(t, m, label=f"{algo} ({n} seed{'' if n == 1 else 's'})", linewidth=1.8)
                 ax.fill_between(t, m - ci, m + ci, color=line.get_color(), alpha=0.2, linewidth=0)
                 if key == "success" and np.isfinite([r["stochastic_success_mean"] for r in rs]).any():
                     # the stochastic policy (what training runs) beside the deterministic one users ship

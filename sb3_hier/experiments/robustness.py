@@ -27,6 +27,8 @@ from sb3_hier.experiments.common import find_runs, make_env, mean_ci, read_run
 from sb3_hier.experiments.evaluate import evaluate, load_model, run_info, write_rows
 
 CACHE_FILE = "robustness.json"
+#: entry of ``robustness.json`` naming the model its cells were measured on
+MODEL_KEY = "model"
 #: the ``algo`` of the scripted expert's row
 EXPERT = "expert"
 AGG_COLUMNS = ["env", "algo", "perturbation", "force", "noise", "friction", "n_seeds",
@@ -180,9 +182,14 @@ def evaluate_runs(
     for run_dir in find_runs(runs):
         meta = read_run(run_dir)
         cache_path = run_dir / CACHE_FILE
-        cache: dict[str, Any] = json.loads(cache_path.read_text()) if use_cache and cache_path.is_file() else {}
-        if env_kwargs:
+        loaded: dict[str, Any] = json.loads(cache_path.read_text()) if use_cache and cache_path.is_file() else {}
+        cache = {} if env_kwargs else dict(loaded)
+        # The cells hold for one model: a run trained further since (a resumed or extended run) starts afresh. Caches
+        # written before this field existed carry no step count and are kept.
+        trained = meta.get("num_timesteps")
+        if cache.get(MODEL_KEY, {}).get("num_timesteps", trained) != trained:
             cache = {}
+        cache[MODEL_KEY] = {"num_timesteps": trained}
         missing = [c for c in cells if c.key(episodes, seed, deterministic) not in cache]
         if missing:
             model, _ = load_model(run_dir)
@@ -194,8 +201,8 @@ def evaluate_runs(
                                seed=seed, deterministic=deterministic, env_kwargs=env_kwargs, model=model)  # fmt: skip
                 for c, r in zip(group, new):
                     cache[c.key(episodes, seed, deterministic)] = r
-            if use_cache and not env_kwargs:
-                cache_path.write_text(json.dumps(cache, indent=2))
+        if use_cache and not env_kwargs and (missing or loaded.get(MODEL_KEY) != cache[MODEL_KEY]):
+            cache_path.write_text(json.dumps(cache, indent=2))
         for c in cells:
             r = cache[c.key(episodes, seed, deterministic)]
             rows.append({"env": meta["env"], "algo": meta["algo"], "seed": meta["seed"], "run": str(run_dir), **r,
