@@ -286,6 +286,26 @@ def test_evaluate_robustness_plot_package_load(swept, tmp_path, capsys):
     h100 = next(r for r in curves if r["algo"] == "hsac" and r["timesteps"] == "100")
     by_hand = [read_evaluations(run_dir(swept, "hsac", ENV, s) / "evaluations.csv")[0]["mean_return"] for s in (0, 1)]
     assert float(h100["return_mean"]) == pytest.approx(np.mean(by_hand)) and h100["n_seeds"] == "2"
+    # steps to 90 % deterministic success per run: the first evaluation at the threshold, or empty when never reached
+    steps = {(r["algo"], r["seed"]): r for r in _csv(fig / "steps_to_success.csv")}
+    assert len(steps) == 4
+    for (algo, seed), r in steps.items():
+        evals = read_evaluations(run_dir(swept, algo, ENV, int(seed)) / "evaluations.csv")
+        hit = next((e for e in evals if e["success_rate"] >= 0.9), None)
+        assert r["timesteps"] == ("" if hit is None else str(int(hit["timesteps"])))
+        assert float(r["final_success"]) == evals[-1]["success_rate"] and r["final_timesteps"] == "200"
+    fake = [{"timesteps": 100.0, "success_rate": 0.5, "wall_seconds": 1.0}, {"timesteps": 200.0, "success_rate": 0.95,
+            "wall_seconds": 2.5}]  # fmt: skip
+    from sb3_hier.experiments.plot import steps_to_success
+    from sb3_hier.experiments.train import _write_evaluations
+
+    copy = tmp_path / "run_copy"
+    import shutil
+
+    shutil.copytree(run0, copy)
+    _write_evaluations(copy / "evaluations.csv", [{**e, "mean_return": 0.0, "mean_length": 1.0, "episodes": 1.0} for e in fake])
+    (hit,) = steps_to_success([copy])
+    assert (hit["timesteps"], hit["wall_seconds"]) == (200, 2.5)
 
     # package (offline) and load back
     pkg = tmp_path / "pkg"

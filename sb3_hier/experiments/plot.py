@@ -76,6 +76,39 @@ def learning_curves(runs: Sequence[str | Path]) -> list[dict[str, Any]]:
     return rows
 
 
+STEPS_COLUMNS = ["env", "algo", "seed", "threshold", "timesteps", "wall_seconds", "final_timesteps", "final_success"]
+
+
+def steps_to_success(runs: Sequence[str | Path], threshold: float = 0.9) -> list[dict[str, Any]]:
+    """Per run: the first evaluation at which the deterministic success reached ``threshold``, its env steps and the
+    run's wall-clock seconds until then (training and evaluation, as ``evaluations.csv`` records them).
+
+    :param runs: run folders or sweep roots.
+    :param threshold: success rate to reach.
+    :return: rows with ``STEPS_COLUMNS``; ``timesteps`` and ``wall_seconds`` are ``None`` where it was never reached.
+    """
+    rows = []
+    for run_dir in find_runs(runs):
+        evals = read_evaluations(run_dir / EVAL_FILE)
+        if not evals:
+            continue
+        meta = read_run(run_dir)
+        hit = next((r for r in evals if r["success_rate"] >= threshold), None)
+        rows.append(
+            {
+                "env": meta["env"],
+                "algo": meta["algo"],
+                "seed": meta["seed"],
+                "threshold": threshold,
+                "timesteps": None if hit is None else int(hit["timesteps"]),
+                "wall_seconds": None if hit is None else hit["wall_seconds"],
+                "final_timesteps": int(evals[-1]["timesteps"]),
+                "final_success": evals[-1]["success_rate"],
+            }
+        )
+    return rows
+
+
 def _pyplot() -> Any:
     with require("plots", feature="sb3-hier plot"):
         import matplotlib
@@ -184,7 +217,8 @@ def plot(
     robustness_csv: str | Path | None = None,
     title: str | None = None,
 ) -> list[Path]:
-    """Write ``learning_curves.png`` + ``learning_curves.csv`` (when runs are given) and ``robustness.png``.
+    """Write ``learning_curves.png``, ``learning_curves.csv`` and ``steps_to_success.csv`` (steps and wall time to 90 %
+    deterministic success per run, :func:`steps_to_success`) when runs are given, and ``robustness.png``.
 
     :param runs: run folders or sweep roots.
     :param out: output folder.
@@ -200,6 +234,7 @@ def plot(
         rows = learning_curves(runs)
         files.append(write_rows(rows, out / "learning_curves.csv", CURVE_COLUMNS))
         files.append(plot_learning_curves(rows, out / "learning_curves.png", title))
+        files.append(write_rows(steps_to_success(runs), out / "steps_to_success.csv", STEPS_COLUMNS))
     if robustness_csv is not None:
         files.append(plot_robustness(read_csv(robustness_csv), out / "robustness.png"))
     return files
