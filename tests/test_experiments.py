@@ -303,7 +303,9 @@ def test_evaluate_robustness_plot_package_load(swept, tmp_path, capsys):
     import shutil
 
     shutil.copytree(run0, copy)
-    _write_evaluations(copy / "evaluations.csv", [{**e, "mean_return": 0.0, "mean_length": 1.0, "episodes": 1.0} for e in fake])
+    _write_evaluations(
+        copy / "evaluations.csv", [{**e, "mean_return": 0.0, "mean_length": 1.0, "episodes": 1.0} for e in fake]
+    )
     (hit,) = steps_to_success([copy])
     assert (hit["timesteps"], hit["wall_seconds"]) == (200, 2.5)
 
