@@ -141,7 +141,10 @@ def plot_learning_curves(rows: Sequence[dict[str, Any]], path: str | Path, title
                 m = np.array([r[f"{key}_mean"] for r in rs])
                 ci = np.array([r[f"{key}_ci95"] for r in rs])
                 (line,) = ax.plot(t, m, label=f"{algo} ({n} seed{'' if n == 1 else 's'})", linewidth=1.8)
-                ax.fill_between(t, m - ci, m + ci, color=line.get_color(), alpha=0.2, linewidth=0)
+                low, high = m - ci, m + ci
+                if key == "success":  # a rate: the t-interval of a few seeds can overshoot [0, 1]
+                    low, high = np.clip(low, 0.0, 1.0), np.clip(high, 0.0, 1.0)
+                ax.fill_between(t, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
                 if key == "success" and np.isfinite([r["stochastic_success_mean"] for r in rs]).any():
                     # the stochastic policy (what training runs) beside the deterministic one users ship
                     ax.plot(t, [r["stochastic_success_mean"] for r in rs], linestyle="--", linewidth=1.2,
