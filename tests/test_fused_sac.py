@@ -48,6 +48,20 @@ def _pair(ent_coef, **policy_kwargs):
     return (reference, alpha), (fused, copy.deepcopy(alpha))
 
 
+def _step_both(ref, ref_alpha, fused, fused_alpha, n_steps: int, alternate_targets: bool = False) -> None:
+    """``n_steps`` autograd steps on ``ref`` and closed-form steps on ``fused`` on the same batches and noise, then
+    the two policies' parameters must agree."""
+    for step in range(n_steps):
+        batch = _batch(ref, seed=step)
+        update_target = step % 2 == 0 if alternate_targets else True
+        th.manual_seed(step)
+        sac_update(ref, ref_alpha, batch, 0.99, 0.005, update_target=update_target)
+        th.manual_seed(step)
+        fused_sac_update(fused, fused_alpha, batch, 0.99, 0.005, update_target=update_target)
+    for (name, p), q in zip(ref.state_dict().items(), fused.state_dict().values()):
+        th.testing.assert_close(q, p, rtol=1e-4, atol=2e-5, msg=name)
+
+
 def _grads(module: nn.Module):
     return {name: p.grad.clone() for name, p in module.named_parameters() if p.grad is not None}
 
@@ -88,14 +102,7 @@ def test_one_step_has_the_same_gradients_losses_and_parameters(ent_coef, policy_
 
 def test_several_steps_keep_parameters_and_adam_moments_together():
     (ref, ref_alpha), (fused, fused_alpha) = _pair("auto")
-    for step in range(6):
-        batch = _batch(ref, seed=step)
-        th.manual_seed(step)
-        sac_update(ref, ref_alpha, batch, 0.99, 0.005, update_target=step % 2 == 0)
-        th.manual_seed(step)
-        fused_sac_update(fused, fused_alpha, batch, 0.99, 0.005, update_target=step % 2 == 0)
-    for (name, p), q in zip(ref.state_dict().items(), fused.state_dict().values()):
-        th.testing.assert_close(q, p, rtol=1e-4, atol=2e-5, msg=name)
+    _step_both(ref, ref_alpha, fused, fused_alpha, 6, alternate_targets=True)
     for part in ("actor", "critic"):
         ref_state = getattr(ref, part).optimizer.state_dict()["state"]
         fused_state = getattr(fused, part).optimizer.state_dict()["state"]
@@ -193,15 +200,8 @@ def test_optimizers_step_through_the_public_optimizer_api(optimizer_kwargs):
     steps = []
     for part in ("actor", "critic"):
         getattr(fused, part).optimizer.register_step_post_hook(lambda opt, args, kwargs, part=part: steps.append(part))
-    for step in range(3):
-        batch = _batch(ref, seed=step)
-        th.manual_seed(step)
-        sac_update(ref, ref_alpha, batch, 0.99, 0.005)
-        th.manual_seed(step)
-        fused_sac_update(fused, fused_alpha, batch, 0.99, 0.005)
+    _step_both(ref, ref_alpha, fused, fused_alpha, 3)
     assert steps == ["critic", "actor"] * 3
-    for (name, p), q in zip(ref.state_dict().items(), fused.state_dict().values()):
-        th.testing.assert_close(q, p, rtol=1e-4, atol=2e-5, msg=name)
     for part in ("actor", "critic"):
         ref_state = getattr(ref, part).optimizer.state_dict()["state"]
         fused_state = getattr(fused, part).optimizer.state_dict()["state"]
