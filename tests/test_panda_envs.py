@@ -206,6 +206,22 @@ def test_reach_success_moves_with_target() -> None:
     env.close()
 
 
+@pytest.mark.parametrize("k", [10.0, 3.0])
+def test_reach_shaped_reward_is_one_minus_tanh_of_k_times_distance(k: float) -> None:
+    env = PandaEnv("Reach", horizon=5, reward_shaping=True, task_kwargs={"distance_scale": k})
+    obs, _ = env.reset(seed=0)
+    rs = env.robosuite_env
+    eef = obs[env.obs_indices("eef_pos")].astype(np.float64)
+    for d in (0.1, 0.3):  # outside the 5 cm success ball
+        rs.target_pos = eef + np.array([d, 0.0, 0.0])
+        assert rs.reward() == pytest.approx(1.0 - np.tanh(k * rs.target_distance()), abs=1e-9)
+    rs.target_pos = eef + np.array([0.0, 0.0, 0.01])
+    assert rs.reward() == 1.0  # success pays the maximum
+    env.close()
+    with pytest.raises(ValueError, match="distance_scale"):
+        PandaEnv("Reach", horizon=5, task_kwargs={"distance_scale": 0.0})
+
+
 def test_joint_torque_action_moves_the_arm() -> None:
     # robosuite's stock JOINT_TORQUE config maps action 1 to 0.1 N·m, which moves the hand by 0.1 mm in 2.5 s; the
     # env scales actions to a fraction of the actuator limits instead.
