@@ -37,9 +37,11 @@ import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
 from sb3_hier.experiments.config import parse_key_values
 
-#: hsac-overlap: overlap_updates_with_env=True; hsac-unfused: torch's for-loop Adam (HSAC before the fused-Adam fix);
-#: hsac-autograd: fused_updates=False, the autograd SAC step (HSAC before the closed-form step)
-ALGOS = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "hsac-autograd", "sbx"]
+#: hsac: the defaults (autograd SAC step); hsac-closed-form: fused_updates="auto" (the closed-form step, HSAC's default
+#: when docs/benchmarks.md §1c was measured, where it is called `hsac` and this one `hsac-autograd`); hsac-overlap:
+#: overlap_updates_with_env=True with the closed-form step (polls the env after every layer); hsac-unfused: torch's
+#: for-loop Adam (HSAC before the fused-Adam fix)
+ALGOS = ["sac", "hsac", "hsac-closed-form", "hsac-overlap", "hsac-unfused", "sbx"]
 
 
 def _goal_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -85,7 +87,7 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
         "MlpPolicy",
         env,
         overlap_updates_with_env=algo == "hsac-overlap",
-        fused_updates=algo != "hsac-autograd",
+        fused_updates="auto" if algo in ("hsac-closed-form", "hsac-overlap") else False,
         **goal_kwargs,
         **common,
     )
@@ -238,7 +240,7 @@ def main() -> None:
             keys = list(runs[0])
             profile_medians[algo] = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in keys}
             print(f"  {algo}: " + ", ".join(f"{k} {v:.2f}" for k, v in profile_medians[algo].items()))
-    for fast in ("hsac", "hsac-overlap", "hsac-unfused", "hsac-autograd"):
+    for fast in ("hsac", "hsac-closed-form", "hsac-overlap", "hsac-unfused"):
         for base in ("sac", "sbx"):
             if fast in medians and base in medians:
                 print(f"{fast} wall time per step = {medians[base] / medians[fast]:.2f} x {base}'s")

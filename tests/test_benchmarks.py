@@ -22,7 +22,7 @@ def _run(tmp_path: Path, *args: str) -> dict:
 
 
 def test_throughput_benchmark_reports_each_algorithm_and_profile(tmp_path):
-    algos = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "hsac-autograd"] + (
+    algos = ["sac", "hsac", "hsac-closed-form", "hsac-overlap", "hsac-unfused"] + (
         ["sbx"] if importlib.util.find_spec("sbx") else []
     )
     result = _run(tmp_path, "--algos", *algos, "--profile", "--threads", "1")

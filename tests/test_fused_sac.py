@@ -162,16 +162,46 @@ def test_unsupported_policies_are_named(policy_kwargs, words):
     assert fused_sac_unsupported_reason(SAC("MlpPolicy", env, policy_kwargs={"net_arch": [8]}).policy) is None
 
 
-def test_hsac_uses_the_fused_step_where_it_can(tiny_kwargs):
+def test_hsac_uses_the_closed_form_step_only_when_asked(tiny_kwargs):
+    # autograd by default (the closed form measured slower in eager mode, docs/benchmarks.md §1d); opt-in where it can
     model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **tiny_kwargs)
-    assert model._fused_levels == {"manager", "worker"}
-    assert HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates=False, **tiny_kwargs)._fused_levels == set()
+    assert model.fused_updates is False and model._fused_levels == set()
+    auto = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates="auto", **tiny_kwargs)
+    assert auto._fused_levels == {"manager", "worker"}
     tanh = {**tiny_kwargs, "policy_kwargs": {"net_arch": [8], "activation_fn": nn.Tanh}}
-    assert HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **tanh)._fused_levels == set()
+    assert HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates="auto", **tanh)._fused_levels == set()
     with pytest.raises(ValueError, match=r"fused_updates=True.*manager.*activation_fn"):
         HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates=True, **tanh)
     with pytest.raises(ValueError, match=r"fused_updates='yes'.*True, False or 'auto'"):
         HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates="yes", **tiny_kwargs)
+
+
+def test_relabeling_scores_with_the_closed_form_log_likelihood_whatever_the_update(tiny_kwargs, monkeypatch):
+    import sb3_hier.hsac.hsac as hsac_module
+
+    calls = []
+
+    def counting(*args, **kwargs):
+        calls.append(len(args[1]))
+        return fused_log_likelihood(*args, **kwargs)
+
+    monkeypatch.setattr(hsac_module, "fused_log_likelihood", counting)
+    obs = th.zeros(5, 6 + 2)
+    actions = th.zeros(5, 2)
+    for fused in (False, "auto"):
+        model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates=fused, **tiny_kwargs)
+        calls.clear()
+        reference = model.policy.worker_log_likelihood(obs, actions)
+        th.testing.assert_close(model._worker_log_likelihood(obs, actions), reference, rtol=1e-5, atol=1e-5)
+        assert calls == [5], fused
+    # a worker the closed form does not cover is scored by SB3's distribution
+    tanh = {**tiny_kwargs, "policy_kwargs": {"net_arch": [8], "activation_fn": nn.Tanh}}
+    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **tanh)
+    calls.clear()
+    th.testing.assert_close(model._worker_log_likelihood(obs, actions), model.policy.worker_log_likelihood(obs, actions))
+    assert calls == []
+    # after save/load the choice is made again, not read back
+    assert "_closed_form_log_likelihood" in model._excluded_save_params()
 
 
 def test_hsac_learns_the_same_with_and_without_fused_updates(tiny_kwargs):

@@ -340,7 +340,7 @@ def test_hsac_with_batch_norm_and_n_step_buffer(tiny_kwargs):
     kwargs.update(replay_buffer_class=NStepReplayBuffer, replay_buffer_kwargs={"n_steps": 3, "gamma": 0.99})
     with pytest.raises(ValueError, match=r"fused_updates=True.*worker.*batch normalization"):
         HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates=True, **kwargs)
-    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **kwargs)
+    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates="auto", **kwargs)
     assert "batch normalization" in fused_sac_unsupported_reason(model.policy.worker)
     assert model._fused_levels == {"manager"}
     model.learn(150)

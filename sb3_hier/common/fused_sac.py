@@ -15,10 +15,13 @@ The gradients, per sample and per action dim (u = μ + σε, a = tanh u, σ = ex
   ∂L/∂a = (−∂Q_{j*}/∂a + α · 2a/(1 − a² + 10⁻⁶))/B, ∂L/∂u = ∂L/∂a · (1 − a²), ∂L/∂μ = ∂L/∂u and
   ∂L/∂ℓ = (∂L/∂u · σε − α/B) · 1[−20 ≤ ℓ ≤ 2] (the Gaussian term's dependence on μ and σ through u cancels exactly).
 
-Less work than autograd, with the same numbers: one actor pass over [s; s'] (SB3 runs the same weights twice); μ and
-log-σ heads as one product; −min_j Q_j back-propagated only through each row's minimising network (autograd sends
-zero rows through the others); outer products by broadcasting; no ``zero_grad`` (every ``.grad`` is overwritten).
-Timings: ``benchmarks/sac_step.py`` and docs/benchmarks.md §1c–1d.
+It does less arithmetic than autograd: one actor pass over [s; s'] (SB3 runs the same weights twice); μ and log-σ
+heads as one product; −min_j Q_j back-propagated only through each row's minimising network (autograd sends zero rows
+through the others); outer products by broadcasting; no ``zero_grad`` (every ``.grad`` is overwritten). Eager, with
+only public torch API, that no longer makes it faster than autograd on CPU, so the algorithms use it only when asked
+(``fused_updates="auto"`` or ``True``; timings: ``benchmarks/sac_step.py``, docs/benchmarks.md §1d). It is also the
+form that ``torch.compile`` turns into the fastest step measured there. :func:`fused_log_likelihood` keeps its gain
+and scores every relabeling candidate of a plain-MLP SAC worker.
 
 Policies that are not of that shape (other activations, gSDE, layer or batch norm, a custom features extractor) are named by
 :func:`fused_sac_unsupported_reason` and keep the autograd path.
@@ -105,8 +108,9 @@ def fused_levels(levels: dict[str, nn.Module], fused_updates: bool | str) -> fro
     """Which SAC levels take :func:`fused_sac_update` under the algorithm's ``fused_updates`` setting.
 
     :param levels: the SAC-trained levels by name (``"manager"``, and ``"worker"`` for a SAC worker).
-    :param fused_updates: ``"auto"`` (every level :func:`fused_sac_unsupported_reason` accepts), ``True`` (all of
-        them, else ``ValueError`` naming the level and why) or ``False`` (none: autograd everywhere).
+    :param fused_updates: ``False`` (the default: none, autograd everywhere), ``"auto"`` (every level
+        :func:`fused_sac_unsupported_reason` accepts) or ``True`` (all of them, else ``ValueError`` naming the level
+        and why).
     """
     if fused_updates is False:
         return frozenset()

@@ -159,14 +159,14 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         It only saves time when the env steps in another process (``SubprocVecEnv``); off by default. There, the
         round runs on one torch thread while the env process computes and takes all threads back as soon as the env
         has answered (the pipes are polled after every layer of the update), so the two never fight over the cores.
-    :param fused_updates: compute the SAC levels' gradients in closed form
-        (:mod:`sb3_hier.common.fused_sac`) instead of with autograd, and score relabel candidates without SB3's
-        distribution objects: the same numbers to float32 rounding, with less work per update (timings:
-        docs/benchmarks.md §1c, ``benchmarks/sac_step.py``).
-        ``"auto"`` (default) uses it for every SAC level that is a plain ReLU MLP; ``True`` requires it (``ValueError``
-        otherwise); ``False`` keeps the autograd reference everywhere. Not the policy's ``fused_optimizers``
-        (``policy_kwargs``), which picks torch's fused Adam kernel for the optimizer step of either path: the two
-        switches are independent (the names stay as they are, so that saved models and configs keep loading).
+    :param fused_updates: compute the SAC levels' gradients in closed form (:mod:`sb3_hier.common.fused_sac`)
+        instead of with autograd: the same numbers to float32 rounding. Opt-in: ``False`` (default) is the autograd
+        step of :mod:`sb3_hier.common.updates`, which measured faster on CPU once the closed form stopped calling
+        private torch kernels (docs/benchmarks.md §1d). ``"auto"`` uses the closed form for every SAC level that is a
+        plain ReLU MLP; ``True`` requires it (``ValueError`` otherwise). The relabeling's log-likelihood does not
+        depend on it (see :mod:`sb3_hier.hsac`). Not the policy's ``fused_optimizers`` (``policy_kwargs``), which
+        picks torch's fused Adam kernel for the optimizer step of either path (the names stay as they are, so that
+        saved models and configs keep loading).
     :param replay_buffer_class: the worker's replay buffer class (SB3 ``ReplayBuffer`` by default).
     :param replay_buffer_kwargs: its extra kwargs.
     :param optimize_memory_usage: SB3's memory-efficient worker buffer.
@@ -227,7 +227,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         hide_goal_dims_from_worker: bool = False,
         random_subgoal_steps: int = 0,
         overlap_updates_with_env: bool = False,
-        fused_updates: bool | str = "auto",
+        fused_updates: bool | str = False,
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         optimize_memory_usage: bool = False,

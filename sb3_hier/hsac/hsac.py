@@ -10,7 +10,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from torch import nn
 
-from sb3_hier.common.fused_sac import fused_log_likelihood
+from sb3_hier.common.fused_sac import fused_log_likelihood, fused_sac_unsupported_reason
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.validation import check_ent_coef, check_int
@@ -81,8 +81,14 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
     def _sac_levels(self) -> dict[str, nn.Module]:
         return {**super()._sac_levels(), "worker": self.policy.worker}
 
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        # Relabeling scores (batch x candidates x c) rows per manager update; the closed-form log-likelihood gives SB3's
+        # numbers faster (docs/benchmarks.md §1d) for any plain-MLP worker, whichever gradient step fused_updates picks
+        self._closed_form_log_likelihood = fused_sac_unsupported_reason(self.policy.worker) is None
+
     def _worker_log_likelihood(self, worker_input: th.Tensor, actions: th.Tensor) -> th.Tensor:
-        if "worker" in self._fused_levels:
+        if self._closed_form_log_likelihood:
             poll = self._core_sharing.poll if self._core_sharing is not None else None
             return fused_log_likelihood(self.policy.worker, worker_input, actions, poll)  # type: ignore[arg-type]
         return super()._worker_log_likelihood(worker_input, actions)
@@ -91,6 +97,9 @@ class HierarchicalSAC(HierarchicalOffPolicyAlgorithm):
         update_target = (self._n_updates + step) % self.target_update_interval == 0
         assert self.policy.worker_ent_coef is not None
         return self._sac_step("worker", self.policy.worker_ent_coef, batch, self.gamma, self.tau, update_target)
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_closed_form_log_likelihood"]  # recomputed by _setup_model on load
 
     def learn(
         self: SelfHierarchicalSAC,
