@@ -96,8 +96,9 @@ def test_reach_configs_share_the_reaching_settings(folder):
         assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (1e-3, 0.95, 0.05)
         assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64]} and model_kwargs["learning_starts"] == 1000
         if algo in ("sac", "hsac"):
-            assert model_kwargs["ent_coef"] == "auto"
+            assert model_kwargs["ent_coef"] == ("auto_0.01" if algo == "hsac" else "auto")
         if algo.startswith("h"):
+            assert model_kwargs["goal_range"] == 0.2
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
             assert model_kwargs["manager_tau"] == 0.05 and model_kwargs["manager_sliding_windows"] is True
 

@@ -43,11 +43,13 @@ sb3_hier/PandaReach-v0:
   gamma: 0.95
   tau: 0.05
   policy_kwargs: "dict(net_arch=[64, 64])"
-  ent_coef: auto                      # the worker's reward is in metres: a fixed 0.2 would drown it
+  ent_coef: auto_0.01                 # learned worker α from 0.01: its reward is in metres, so SB3's initial 1.0
+                                      # keeps it random for ~4k steps (docs/benchmarks.md §3e)
   manager_learning_rate: !!float 1e-3
   manager_gamma: 0.95
   manager_tau: 0.05
   manager_sliding_windows: true       # c-step windows from every step: 10x the manager's data (benchmarks.md §3)
+  goal_range: 0.2                     # m per c = 10 steps: about what the hand covers (benchmarks.md §3e)
   env_kwargs: "dict(controller='JOINT_TORQUE', horizon=50)"
 
 sb3_hier/PandaLift-v0: &panda
