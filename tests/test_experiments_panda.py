@@ -79,11 +79,16 @@ def test_robustness_noise_friction_columns_and_expert_row_on_panda(reach_run, tm
     assert "expert" in {a["algo"] for a in res["aggregate"]}
 
 
-def test_robustness_skips_the_expert_row_for_joint_torque(tmp_path, capsys):
+def test_robustness_has_an_expert_row_for_joint_torque(tmp_path):
     run = tmp_path / "jt"
     train("sac", ENV, run, timesteps=20, hparams=["policy_kwargs=dict(net_arch=[16])", "learning_starts=10", "batch_size=8"],
           env_kwargs={"controller": "JOINT_TORQUE", "horizon": 10}, eval_freq=0, eval_episodes=1)  # fmt: skip
-    res = robustness([run], tmp_path / "rob", forces=[0], episodes=1, expert=True)
-    assert {r["algo"] for r in res["rows"]} == {"sac"} and "| expert |" not in res["markdown"]
-    reason = f"no expert row for {ENV}: controller='JOINT_TORQUE'"
-    assert reason in capsys.readouterr().out and reason in res["markdown"] and len(res["notes"]) == 1
+    res = robustness([run], tmp_path / "rob", forces=[0, 15], episodes=1, expert=True)
+    assert {r["algo"] for r in res["rows"]} == {"sac", "expert"} and "| expert |" in res["markdown"] and not res["notes"]
+    # the Jacobian-transpose expert on the run's env kwargs, the same seeded episode
+    env = gym.make(ENV, controller="JOINT_TORQUE", horizon=10)
+    plain = evaluate_success(ScriptedExpert(env), env, 1, seed=10_000)
+    env.close()
+    expert_rows = {r["force"]: r for r in res["rows"] if r["algo"] == "expert"}
+    assert expert_rows[0.0]["mean_return"] == pytest.approx(plain["mean_return"])
+    assert expert_rows[15.0]["mean_return"] != pytest.approx(plain["mean_return"])

@@ -194,6 +194,28 @@ def test_scripted_expert_reaches_success(task: str) -> None:
     env.close()
 
 
+def test_scripted_expert_reaches_under_joint_torque_and_drives_one_env() -> None:
+    # the Cartesian PD law through the Jacobian transpose: the seed paper's control, the grip site within 5 cm
+    env = PandaEnv("Reach", controller="JOINT_TORQUE", horizon=50)
+    expert = ScriptedExpert(env)
+    obs, _ = env.reset(seed=0)
+    eef, target = env.obs_indices("eef_pos"), env.obs_indices("target_pos")
+    start = np.linalg.norm(obs[target] - obs[eef])
+    successes = []
+    for _ in range(50):
+        action = expert.act(obs)
+        assert action.shape == (8,) and np.all(np.abs(action) <= 1.0)
+        obs, _, _, _, info = env.step(action)
+        successes.append(info["is_success"])
+    assert start > 0.05 and not successes[0] and successes[-1]
+    assert np.linalg.norm(obs[target] - obs[eef]) < 0.03
+    with pytest.raises(ValueError, match="batch of 2 observations.*one env"):
+        expert.predict(np.stack([obs, obs]))
+    with pytest.raises(ValueError, match="torque_gains"):
+        ScriptedExpert(env, torque_gains=(-1.0, 1.0))
+    env.close()
+
+
 def test_reach_success_moves_with_target() -> None:
     env = PandaEnv("Reach", horizon=5, reward_shaping=True)
     obs, _ = env.reset(seed=0)

@@ -10,7 +10,11 @@ loop only on the positions it reads from the observation (so it works under the 
 
 OSC's delta input moves the controller's set-point by at most 0.05 m per step (``output_max``), so the position part
 of the action is ``clip(gain · (target − eef) / 0.05, −1, 1)``. With ``OSC_POSE`` the rotation part holds the
-orientation the hand had at the episode start.
+orientation the hand had at the episode start. Under ``JOINT_TORQUE`` (the seed paper's control) the same target is
+reached by a Cartesian PD force through the Jacobian transpose, τ = J_pᵀ (k_p (target − eef) − k_d J_p q̇), on top of
+robosuite's gravity compensation, clipped to the env's torque range: the OSC law without the mass matrix. Only J_p
+(the grip site's positional Jacobian at the current joint angles, a model property) comes from the simulator;
+positions and joint velocities come from the observation.
 
 It has an SB3-like ``predict(obs, state, episode_start, deterministic)`` so ``evaluate_policy`` can run it, and keeps
 one phase machine per environment index of a batch.
@@ -27,6 +31,7 @@ __all__ = ["ScriptedExpert", "evaluate_expert"]
 
 _OSC_STEP = 0.05  # metres per unit of delta-position action (robosuite's default OSC output_max)
 _OSC_ROT_STEP = 0.5  # radians per unit of delta-rotation action (OSC_POSE output_max)
+_CONTROLLERS = ("OSC_POSITION", "OSC_POSE", "JOINT_TORQUE")
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -75,9 +80,12 @@ class _Machine:
 class ScriptedExpert:
     """Open-loop phases, closed-loop positions: a scripted OSC policy for Reach, Lift, PickPlace and Stack.
 
-    :param env: a PandaEnv (or wrapper chain over one) built with ``controller="OSC_POSITION"`` or ``"OSC_POSE"``;
-        only its layout is read (observation indices, task, controller), the expert acts on observations.
+    :param env: a PandaEnv (or wrapper chain over one) with controller ``"OSC_POSITION"``, ``"OSC_POSE"`` or
+        ``"JOINT_TORQUE"``. Under OSC only its layout is read (observation indices, task, controller) and the expert
+        acts on observations; under JOINT_TORQUE it also reads the grip site's Jacobian from this env's simulator, so
+        it drives this one env (a batch of one).
     :param gain: proportional gain on the position error (1: ask for the whole error, capped at 0.05 m per step).
+    :param torque_gains: JOINT_TORQUE only: (k_p in N/m, k_d in N·s/m) of the Cartesian PD force.
     :param hover: height above the object at which the approach ends, metres.
     :param lift_height: how far Lift raises the cube, metres.
     :param grasp_steps: steps the gripper is given to close before lifting.
@@ -90,17 +98,19 @@ class ScriptedExpert:
         hover: float = 0.08,
         lift_height: float = 0.15,
         grasp_steps: int = 12,
+        torque_gains: tuple[float, float] = (200.0, 20.0),
     ) -> None:
         u: Any = env.unwrapped
         if not hasattr(u, "obs_indices") or not hasattr(u, "task"):
             raise TypeError(f"ScriptedExpert needs a PandaEnv (got {type(u).__name__})")
-        if u.controller not in ("OSC_POSITION", "OSC_POSE"):
-            raise ValueError(
-                f"controller={u.controller!r}: the scripted expert commands end-effector deltas; build the env "
-                "with controller='OSC_POSITION' or 'OSC_POSE'"
-            )
+        if u.controller not in _CONTROLLERS:
+            raise ValueError(f"controller={u.controller!r}: the scripted expert drives {', '.join(_CONTROLLERS)}")
         if gain <= 0:
             raise ValueError(f"gain={gain!r}: must be > 0")
+        if len(torque_gains) != 2 or min(torque_gains) < 0:
+            raise ValueError(f"torque_gains={torque_gains!r}: must be (k_p, k_d), both >= 0")
+        self.torque_gains = (float(torque_gains[0]), float(torque_gains[1]))
+        self._panda: Any = u if u.controller == "JOINT_TORQUE" else None
         self.task: str = u.task
         self.controller: str = u.controller
         self.action_dim = int(u.action_space.shape[0])
@@ -131,12 +141,34 @@ class ScriptedExpert:
         target, grip = getattr(self, f"_{self.task.lower()}")(m, obs, eef)
         m.steps += 1
         action = np.zeros(self.action_dim)
-        action[:3] = np.clip(self.gain * (target - eef) / _OSC_STEP, -1.0, 1.0)
+        if self._panda is not None:
+            action[:-1] = self._joint_torques(obs, target - eef)
+        else:
+            action[:3] = np.clip(self.gain * (target - eef) / _OSC_STEP, -1.0, 1.0)
         if self.controller == "OSC_POSE":
             rot = _rotation_error(m.quat0, obs[self._i["eef_quat"]])
             action[3:6] = np.clip(rot / _OSC_ROT_STEP, -1.0, 1.0)
         action[-1] = grip
         return action.astype(np.float32)
+
+    def _joint_torques(self, obs: np.ndarray, error: np.ndarray) -> np.ndarray:
+        """Scaled arm torques of the Cartesian PD law τ = J_pᵀ (k_p e − k_d J_p q̇) (JOINT_TORQUE).
+
+        :param obs: flat observation (for the joint velocities).
+        :param error: target − grip-site position, metres.
+        """
+        u = self._panda
+        robot = u.robosuite_env.robots[0]
+        sim = u.sim  # the current one: a hard reset replaces it
+        site = sim.model.site_id2name(robot.eef_site_id["right"])
+        jacobian = sim.data.get_site_jacp(site).reshape(3, -1)[:, robot._ref_arm_joint_vel_indexes]
+        kp, kd = self.torque_gains
+        force = kp * error - kd * (jacobian @ obs[self._i["joint_vel"]])
+        torques = jacobian.T @ force
+        # action ±1 is the controller's output range (torque_scale × the actuator limits), symmetric per joint
+        low, high = u.action_space.low[:-1], u.action_space.high[:-1]
+        limits = np.asarray(robot.part_controllers["right"].output_max, dtype=np.float64)
+        return np.clip(torques / limits, low, high)
 
     def predict(
         self,
@@ -155,6 +187,11 @@ class ScriptedExpert:
         """
         obs = np.asarray(observation)
         batch = obs.reshape(-1, obs.shape[-1])
+        if self._panda is not None and len(batch) > 1:
+            raise ValueError(
+                f"a batch of {len(batch)} observations: under JOINT_TORQUE the expert reads one env's simulator, so it "
+                "drives one env at a time"
+            )
         if episode_start is not None:
             for k, start in enumerate(np.asarray(episode_start).reshape(-1)):
                 if start:

@@ -5,7 +5,7 @@ std (``SensorNoise`` on every observation entry) and one per friction scale rang
 last two at 0 N. Each run is evaluated in every column on the same seeded episodes; per-run results are cached in the
 run folder (``robustness.json``, keyed by the perturbation, episodes, seed and action mode; a force-only column keeps
 the key ``force=F|episodes=E|seed=S|deterministic=D``), so re-running only evaluates what is missing. With
-``expert=True`` the scripted OSC policy (:class:`~sb3_hier.envs.experts.ScriptedExpert`) adds an ``expert`` row,
+``expert=True`` the scripted policy (:class:`~sb3_hier.envs.experts.ScriptedExpert`) adds an ``expert`` row,
 evaluated on the env (and env kwargs) of the first run of each env, on the same episodes, in every column (it is not
 cached: it is cheap and its script may change). Outputs: ``robustness_runs.csv`` (one row per run and column),
 ``robustness.csv`` (aggregated) and ``robustness.md`` (the table).
@@ -229,8 +229,7 @@ def evaluate_expert_rows(
     :param episodes: episodes per column.
     :param seed: seed of the first episode.
     :param verbose: print progress.
-    :return: ``(rows, None)``, or ``([], reason)`` when the expert cannot drive this env (not a Panda env, or a
-        controller other than ``OSC_POSITION`` / ``OSC_POSE``).
+    :return: ``(rows, None)``, or ``([], reason)`` when the expert cannot drive this env (not a Panda env).
     """
     from sb3_hier.envs.experts import ScriptedExpert
 
