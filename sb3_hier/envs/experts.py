@@ -78,7 +78,7 @@ class _Machine:
 
 
 class ScriptedExpert:
-    """Open-loop phases, closed-loop positions: a scripted OSC policy for Reach, Lift, PickPlace and Stack.
+    """Open-loop phases, closed-loop positions: a scripted policy for Reach, Lift, PickPlace and Stack.
 
     :param env: a PandaEnv (or wrapper chain over one) with controller ``"OSC_POSITION"``, ``"OSC_POSE"`` or
         ``"JOINT_TORQUE"``. Under OSC only its layout is read (observation indices, task, controller) and the expert

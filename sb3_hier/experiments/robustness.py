@@ -297,7 +297,7 @@ def markdown_table(agg: Sequence[dict[str, Any]], notes: Sequence[str] = ()) -> 
             lines += ["", "noise σ: SensorNoise std on every observation entry; friction a-b: FrictionRandomization "
                       "scale range; both at 0 N."]  # fmt: skip
         if EXPERT in algos:
-            lines += ["", f"{EXPERT}: the scripted OSC policy (ScriptedExpert), deterministic, one run of the same episodes "
+            lines += ["", f"{EXPERT}: the scripted policy (ScriptedExpert), deterministic, one run of the same episodes "
                       "(an upper-bound reference, not a trained model)."]  # fmt: skip
         lines += [
             "",
