@@ -403,4 +403,4 @@ def test_robustness_markdown_orders_columns_and_puts_the_expert_last():
         "sac",
         "expert",
     ]
-    assert "(1 seed)" in md and "expert: the scripted OSC policy" in md and "SensorNoise std" in md
+    assert "(1 seed)" in md and "expert: the scripted policy" in md and "SensorNoise std" in md

@@ -54,7 +54,7 @@ def test_robustness_noise_friction_columns_and_expert_row_on_panda(reach_run, tm
     res = robustness([run], tmp_path / "rob", forces=[0], noises=[0.5], frictions=["0.5-1.5"], episodes=1, expert=True)
     md = res["markdown"]
     assert "| algorithm | 0 N | noise 0.5 | friction 0.5-1.5 |" in md
-    assert md.rstrip().splitlines()[-1].startswith("| expert |") and "scripted OSC policy" in md and not res["notes"]
+    assert md.rstrip().splitlines()[-1].startswith("| expert |") and "scripted policy" in md and not res["notes"]
     cells = {(r["algo"], r["perturbation"]): r for r in res["rows"]}
     assert len(cells) == 6 and all(r["episodes"] == 1 for r in res["rows"])
     # the run's cells come from the wrappers `evaluate` builds for --noise / --friction
