@@ -97,8 +97,10 @@ def test_reach_configs_share_the_reaching_settings(folder):
         assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64]} and model_kwargs["learning_starts"] == 1000
         if algo in ("sac", "hsac"):
             assert model_kwargs["ent_coef"] == ("auto_0.01" if algo == "hsac" else "auto")
-        if algo.startswith("h"):
+        if algo == "hsac":  # hddpg keeps the env's 0.1 (0.2 measured slower on seed 0, benchmarks.md §3e)
             assert model_kwargs["goal_range"] == 0.2
+        if algo == "hddpg":
+            assert "goal_range" not in model_kwargs
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
             assert model_kwargs["manager_tau"] == 0.05 and model_kwargs["manager_sliding_windows"] is True
 

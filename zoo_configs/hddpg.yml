@@ -61,7 +61,6 @@ sb3_hier/PandaReach-v0:
   manager_gamma: 0.95
   manager_tau: 0.05
   manager_sliding_windows: true       # c-step windows from every step: 10x the manager's data (benchmarks.md §3)
-  goal_range: 0.2                     # m per c = 10 steps: about what the hand covers (benchmarks.md §3e)
   env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
 
 sb3_hier/PandaLift-v0: &panda
