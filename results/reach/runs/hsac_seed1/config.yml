@@ -14,7 +14,7 @@ hyperparams:
   learning_rate: 0.001
   batch_size: 256
   buffer_size: 25000
-  ent_coef: auto
+  ent_coef: auto_0.01
   manager_learning_rate: 0.001
   manager_gradient_steps: 1
   manager_ent_coef_learning_rate: 0.003
@@ -32,6 +32,7 @@ hyperparams:
     - 64
     - 64
   manager_sliding_windows: true
+  goal_range: 0.2
 eval:
   freq: 2500
   episodes: 10
