@@ -1,0 +1,28 @@
+algo: ddpg
+env: sb3_hier/PandaReach-v0
+seed: 1
+timesteps: 25000
+n_envs: 1
+env_kwargs:
+  controller: JOINT_TORQUE
+  horizon: 50
+policy: MlpPolicy
+config_file: zoo_configs/torque/ddpg.yml
+overrides: {}
+hyperparams:
+  learning_rate: 0.001
+  batch_size: 256
+  buffer_size: 25000
+  gamma: 0.95
+  tau: 0.05
+  learning_starts: 1000
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+  action_noise: NormalActionNoise(mu=[0. 0. 0. 0. 0. 0. 0. 0.], sigma=[0.1 0.1 0.1
+    0.1 0.1 0.1 0.1 0.1])
+eval:
+  freq: 2500
+  episodes: 10
+  seed: 10000
