@@ -1,4 +1,4 @@
-"""The throughput benchmark runs end to end on a tiny budget and reports every algorithm it was asked for."""
+"""The benchmark scripts run end to end on a tiny budget and report what they were asked for."""
 
 import importlib.util
 import json
@@ -7,7 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import gymnasium as gym
 import pytest
+
+import sb3_hier  # noqa: F401  (registers the env ids)
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["--steps", "20", "--warmup", "5", "--learning-starts", "20", "--repeats", "1", "--batch-size", "8", "--net-arch", "8"]
@@ -86,3 +89,25 @@ def test_sac_step_benchmark_times_the_hsac_worker_and_compiled_updates():
     assert len(cells) == 2
     for cell in cells:
         assert cell[0] == "failed:" or float(cell[0]) > 0, cell
+
+
+def test_reach_oracle_scores_the_worker_under_an_oracle_and_the_learned_manager(tmp_path):
+    from sb3_hier import HierarchicalSAC
+
+    model = HierarchicalSAC(
+        "MlpPolicy",
+        gym.make("sb3_hier/PandaReach-v0", controller="OSC_POSITION", horizon=20),
+        policy_kwargs={"net_arch": [8]},
+        learning_starts=10,
+        batch_size=8,
+        manager_batch_size=4,
+    )
+    model.save(tmp_path / "model.zip")
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "reach_oracle.py"), str(tmp_path), "--horizon", "20", "--episodes", "2"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    for mode in ("oracle", "learned"):
+        assert 0.0 <= result[mode]["success_rate"] <= 1.0 and result[mode]["subgoal_remaining"] >= 0.0
+    # an untrained worker does not follow goals: most of each sub-goal is left at segment end
+    assert result["oracle"]["subgoal_remaining"] > 0.3
