@@ -19,39 +19,50 @@ import torch as th
 
 import sb3_hier  # noqa: F401  (registers the env ids)
 from sb3_hier import HierarchicalSAC
+from sb3_hier.common.goals import default_subgoal_tolerance, goal_transition
 
 
 def evaluate(model: HierarchicalSAC, env: gym.Env, oracle: bool, episodes: int, seed: int) -> dict[str, float]:
+    """Success rate and sub-goal health of the deterministic worker under the oracle's or the model's own goals.
+
+    :param model: a trained HierarchicalSAC on Panda Reach (its ``goal_dims`` are the grip-site position).
+    :param env: the Reach env, built with the run's controller.
+    :param oracle: ``True``: goal = clip(target − eef, ±goal_range); ``False``: the model's deterministic manager.
+    :param episodes: episodes, seeded ``seed + k``.
+    :param seed: seed of the first episode.
+    """
     u = env.unwrapped
     eef, target = u.obs_indices("eef_pos"), u.obs_indices("target_pos")
-    goal_range = model.policy.goal_range_t.detach().numpy()
+    goal_range = model.policy.goal_range_t.detach().cpu().numpy()
     dims = np.asarray(model.goal_dims)
-    period = model.manager_period
+    # the training's rollout/subgoal_remaining rule: goals no larger than the sub-goal tolerance say nothing
+    tolerance = default_subgoal_tolerance(goal_range)
     successes, remaining = 0, []
     for episode in range(episodes):
         obs, _ = env.reset(seed=seed + episode)
-        success, goal, first_goal, t = False, np.zeros(len(dims)), np.zeros(len(dims)), 0
+        success, t = False, 0
+        goal = asked = np.zeros(len(dims))
         while True:
-            if t % period == 0:
+            if t % model.manager_period == 0:
                 if oracle:
                     goal = np.clip(obs[target] - obs[eef], -goal_range, goal_range)
                 else:
                     goal = model.policy.manager_goal(th.as_tensor(obs[None], dtype=th.float32), True).detach().numpy()[0]
-                first_goal = goal.copy()
+                asked = goal.copy()
             with th.no_grad():
                 obs_t, goal_t = th.as_tensor(obs[None], dtype=th.float32), th.as_tensor(goal[None], dtype=th.float32)
                 action = model.policy.worker_action(obs_t, goal_t, deterministic=True).numpy()[0]
-            before = obs[dims].copy()
-            obs, _, terminated, truncated, info = env.step(action)
-            goal = before + goal - obs[dims]  # g' = s + g - s'
-            t += 1
-            if t % period == 0:
-                remaining.append(float(np.linalg.norm(goal) / max(np.linalg.norm(first_goal), 1e-6)))
+            next_obs, _, terminated, truncated, info = env.step(action)
+            goal = goal_transition(obs, goal, next_obs, dims)  # g' = s + g - s', as in training and predict
+            obs, t = next_obs, t + 1
+            if t % model.manager_period == 0 and np.linalg.norm(asked) > tolerance:
+                remaining.append(float(np.linalg.norm(goal) / np.linalg.norm(asked)))
             success = success or bool(info.get("is_success", False))
             if terminated or truncated:
                 break
         successes += success
-    return {"success_rate": successes / episodes, "subgoal_remaining": float(np.mean(remaining))}
+    left = float(np.mean(remaining)) if remaining else float("nan")
+    return {"success_rate": successes / episodes, "subgoal_remaining": left}
 
 
 def main() -> None:

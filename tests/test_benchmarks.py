@@ -8,7 +8,9 @@ import sys
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import pytest
+import torch as th
 
 import sb3_hier  # noqa: F401  (registers the env ids)
 
@@ -91,23 +93,44 @@ def test_sac_step_benchmark_times_the_hsac_worker_and_compiled_updates():
         assert cell[0] == "failed:" or float(cell[0]) > 0, cell
 
 
-def test_reach_oracle_scores_the_worker_under_an_oracle_and_the_learned_manager(tmp_path):
+def _load_benchmark(name: str):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_reach_oracle_aims_the_worker_at_the_target(tmp_path):
+    """Under OSC_POSITION a worker that moves by its goal (Δxyz / 0.05 m per unit of action) is a perfect follower:
+    with the oracle's goals it must reach every target, and a zero manager must reach none."""
     from sb3_hier import HierarchicalSAC
 
-    model = HierarchicalSAC(
-        "MlpPolicy",
-        gym.make("sb3_hier/PandaReach-v0", controller="OSC_POSITION", horizon=20),
-        policy_kwargs={"net_arch": [8]},
-        learning_starts=10,
-        batch_size=8,
-        manager_batch_size=4,
-    )
-    model.save(tmp_path / "model.zip")
+    reach_oracle = _load_benchmark("reach_oracle")
+    env = gym.make("sb3_hier/PandaReach-v0", controller="OSC_POSITION", horizon=30)
+    model = HierarchicalSAC("MlpPolicy", env, goal_range=0.2, policy_kwargs={"net_arch": [8]}, learning_starts=10)
+
+    def follow(obs, goal, deterministic=False):
+        action = th.full((len(goal), 4), -1.0)
+        action[:, :3] = (goal / 0.05).clamp(-1.0, 1.0)
+        return action
+
+    model.policy.worker_action = follow
+    model.policy.manager_goal = lambda obs, deterministic=False: th.zeros(len(obs), 3)
+    oracle = reach_oracle.evaluate(model, env, oracle=True, episodes=3, seed=10_000)
+    learned = reach_oracle.evaluate(model, env, oracle=False, episodes=3, seed=10_000)
+    env.close()
+    assert oracle["success_rate"] == 1.0 and oracle["subgoal_remaining"] < 0.5
+    assert learned["success_rate"] == 0.0 and np.isnan(learned["subgoal_remaining"])  # zero goals are not counted
+
+
+def test_reach_oracle_command_prints_both_modes(tmp_path):
+    from sb3_hier import HierarchicalSAC
+
+    env = gym.make("sb3_hier/PandaReach-v0", controller="OSC_POSITION", horizon=20)
+    HierarchicalSAC("MlpPolicy", env, policy_kwargs={"net_arch": [8]}, learning_starts=10).save(tmp_path / "model.zip")
     cmd = [sys.executable, str(ROOT / "benchmarks" / "reach_oracle.py"), str(tmp_path), "--horizon", "20", "--episodes", "2"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.strip().splitlines()[-1])
-    for mode in ("oracle", "learned"):
-        assert 0.0 <= result[mode]["success_rate"] <= 1.0 and result[mode]["subgoal_remaining"] >= 0.0
-    # an untrained worker does not follow goals: most of each sub-goal is left at segment end
-    assert result["oracle"]["subgoal_remaining"] > 0.3
+    assert result["run"] == str(tmp_path) and set(result) == {"run", "oracle", "learned"}
+    assert all(0.0 <= result[mode]["success_rate"] <= 1.0 for mode in ("oracle", "learned"))

@@ -176,7 +176,7 @@ def test_hsac_uses_the_closed_form_step_only_when_asked(tiny_kwargs):
         HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates="yes", **tiny_kwargs)
 
 
-def test_relabeling_scores_with_the_closed_form_log_likelihood_whatever_the_update(tiny_kwargs, monkeypatch):
+def test_relabeling_scores_with_the_closed_form_log_likelihood_whatever_the_update(tiny_kwargs, monkeypatch, tmp_path):
     import sb3_hier.hsac.hsac as hsac_module
 
     calls = []
@@ -200,8 +200,15 @@ def test_relabeling_scores_with_the_closed_form_log_likelihood_whatever_the_upda
     calls.clear()
     th.testing.assert_close(model._worker_log_likelihood(obs, actions), model.policy.worker_log_likelihood(obs, actions))
     assert calls == []
-    # after save/load the choice is made again, not read back
-    assert "_closed_form_log_likelihood" in model._excluded_save_params()
+    # the choice is not saved but made again on load, so a loaded model scores with the closed form too
+    path = tmp_path / "model.zip"
+    HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **tiny_kwargs).save(path)
+    loaded = HierarchicalSAC.load(path)
+    calls.clear()
+    th.testing.assert_close(
+        loaded._worker_log_likelihood(obs, actions), loaded.policy.worker_log_likelihood(obs, actions), rtol=1e-5, atol=1e-5
+    )
+    assert calls == [5]
 
 
 def test_hsac_learns_the_same_with_and_without_fused_updates(tiny_kwargs):

@@ -84,7 +84,8 @@ class ScriptedExpert:
         ``"JOINT_TORQUE"``. Under OSC only its layout is read (observation indices, task, controller) and the expert
         acts on observations; under JOINT_TORQUE it also reads the grip site's Jacobian from this env's simulator, so
         it drives this one env (a batch of one).
-    :param gain: proportional gain on the position error (1: ask for the whole error, capped at 0.05 m per step).
+    :param gain: OSC only: proportional gain on the position error (1: ask for the whole error, capped at 0.05 m per
+        step). Under JOINT_TORQUE ``torque_gains`` sets the law's gains instead.
     :param torque_gains: JOINT_TORQUE only: (k_p in N/m, k_d in N·s/m) of the Cartesian PD force.
     :param hover: height above the object at which the approach ends, metres.
     :param lift_height: how far Lift raises the cube, metres.
@@ -161,7 +162,9 @@ class ScriptedExpert:
         robot = u.robosuite_env.robots[0]
         sim = u.sim  # the current one: a hard reset replaces it
         site = sim.model.site_id2name(robot.eef_site_id["right"])
-        jacobian = sim.data.get_site_jacp(site).reshape(3, -1)[:, robot._ref_arm_joint_vel_indexes]
+        # the arm joints' columns of the Jacobian: their dof addresses in MuJoCo's velocity vector
+        dofs = [int(sim.model.jnt_dofadr[sim.model.joint_name2id(joint)]) for joint in robot.robot_joints]
+        jacobian = sim.data.get_site_jacp(site).reshape(3, -1)[:, dofs]
         kp, kd = self.torque_gains
         force = kp * error - kd * (jacobian @ obs[self._i["joint_vel"]])
         torques = jacobian.T @ force
