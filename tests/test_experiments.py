@@ -22,6 +22,7 @@ from sb3_hier.experiments.train import read_evaluations, train
 
 ENV = "sb3_hier/PointMassDense-v0"
 REACH = "sb3_hier/PandaReach-v0"
+LIFT = "sb3_hier/PandaLift-v0"
 TINY = ["policy_kwargs=dict(net_arch=[16, 16])", "learning_starts=50", "batch_size=16"]
 TINY_H = [*TINY, "manager_batch_size=8", "manager_period=5"]
 EVAL = {"eval_freq": 100, "eval_episodes": 2}
@@ -51,8 +52,8 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
     for env_id in cfg.registered_env_ids():
         hp = cfg.load_config(algo, env_id)
         model_kwargs, run = cfg.resolve(algo, hp, action_dim=7)
-        if env_id == REACH:
-            continue  # rl-zoo3's reaching settings, pinned by test_reach_configs_share_the_reaching_settings
+        if env_id in (REACH, LIFT):
+            continue  # measured settings, pinned by test_reach_configs_share_the_reaching_settings and the Lift test
         assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
         assert model_kwargs["buffer_size"] == 1_000_000
         assert model_kwargs["gamma"] == 0.99 and model_kwargs["tau"] == 0.005
@@ -83,6 +84,22 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
             assert {k: v for k, v in torque[0].items() if k != "action_noise"} == {
                 k: v for k, v in model_kwargs.items() if k != "action_noise"
             }
+
+
+def test_lift_configs_share_the_measured_lift_settings():
+    """Every algorithm gets the same Lift settings (benchmarks.md §3f); the torque files keep the seed's controller."""
+    for algo in sorted(cfg.ALGOS):
+        model_kwargs, run = cfg.resolve(algo, cfg.load_config(algo, LIFT), action_dim=4)
+        assert run["env_kwargs"] == {"controller": "OSC_POSITION", "horizon": 100, "task_kwargs": {"lift_reward": 1.0}}
+        assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (1e-3, 0.98, 0.05)
+        assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]} and model_kwargs["learning_starts"] == 5000
+        if algo.startswith("h"):
+            assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
+            assert model_kwargs["manager_sliding_windows"] is True
+        if algo == "hsac":
+            assert model_kwargs["ent_coef"] == "auto_0.01"
+        torque = cfg.resolve(algo, cfg.load_config(algo, LIFT, cfg.DEFAULT_CONFIG_DIR / "torque" / f"{algo}.yml"), 8)
+        assert torque[1]["env_kwargs"] == {"controller": "JOINT_TORQUE"}
 
 
 @pytest.mark.parametrize("folder", ["", "torque"])

@@ -149,6 +149,36 @@ def test_success_lift_state() -> None:
     env.close()
 
 
+def test_lift_reward_adds_the_climbed_fraction_while_grasped_and_never_beats_success() -> None:
+    # Same seed, same expert actions: the reward term must not change the physics, only add w × climbed / 2.25
+    # on the steps between grasp and success, where robosuite's own Lift reward is flat at (1 + 0.25) / 2.25 at most.
+    runs = {}
+    for w in (0.0, 1.0):
+        env = PandaEnv("Lift", controller="OSC_POSITION", horizon=60, task_kwargs={"lift_reward": w})
+        expert = ScriptedExpert(env)
+        obs, _ = env.reset(seed=0)
+        rewards, fractions, grasped, success = [], [], [], []
+        rs = env.robosuite_env
+        for _ in range(60):
+            obs, reward, _, _, info = env.step(expert.act(obs))
+            rewards.append(reward)
+            fractions.append(rs.lift_fraction())
+            grasped.append(rs._check_grasp(gripper=rs.robots[0].gripper, object_geoms=rs.cube))
+            success.append(info["is_success"])
+        runs[w] = (np.array(rewards), np.array(fractions), np.array(grasped), np.array(success), obs)
+        env.close()
+    r0, f0, g0, s0, obs0 = runs[0.0]
+    r1, f1, g1, s1, obs1 = runs[1.0]
+    np.testing.assert_array_equal(obs0, obs1)
+    assert s0[-1] and np.array_equal(s0, s1)
+    climbing = g1 & ~s1 & (f1 > 0)
+    assert climbing.any(), "the expert never held the cube part-way up: the test sees nothing"
+    np.testing.assert_allclose(r1 - r0, np.where(climbing, f1 / 2.25, 0.0), atol=1e-12)
+    assert r1[~s1].max() <= 1.0 + 1e-12 and np.all(r1[s1] == 1.0)
+    with pytest.raises(ValueError, match="lift_reward=1.5"):
+        PandaEnv("Lift", controller="OSC_POSITION", task_kwargs={"lift_reward": 1.5})
+
+
 def test_success_pickplace_state_and_sparse_reward() -> None:
     env = PandaEnv("PickPlace", horizon=10, reward_shaping=False)
     obs, info = env.reset(seed=3)

@@ -66,12 +66,27 @@ sb3_hier/PandaReach-v0:
   goal_range: 0.2                     # m per c = 10 steps: about what the hand covers (benchmarks.md §3e)
   env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
 
-sb3_hier/PandaLift-v0: &panda
+# Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md §3f): OSC_POSITION (the cube
+# needs no wrist turn), horizon 100 (the scripted expert lifts in ~35 steps), robosuite's shaped reward plus a dense
+# lifting term while grasped (`lift_reward`), gamma 0.98, rl-zoo3's robotics lr/tau.
+sb3_hier/PandaLift-v0:
+  <<: *default
+  n_timesteps: !!float 3e5
+  learning_starts: 5000
+  learning_rate: !!float 1e-3
+  gamma: 0.98
+  tau: 0.05
+  ent_coef: auto_0.01                 # as Reach: learned worker α from 0.01 (metre-scale intrinsic reward)
+  manager_learning_rate: !!float 1e-3
+  manager_gamma: 0.95                 # 10 manager decisions per episode
+  manager_tau: 0.05
+  manager_sliding_windows: true
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"
+
+# PickPlace and Stack keep the first comparison's OSC_POSE setting until they are measured at Lift's.
+sb3_hier/PandaPickPlace-v0: &panda
   <<: *default
   env_kwargs: "dict(controller='OSC_POSE')"
-
-sb3_hier/PandaPickPlace-v0:
-  <<: *panda
 
 sb3_hier/PandaStack-v0:
   <<: *panda

@@ -46,8 +46,9 @@ __all__ = [
     "cache_controller_limits",
 ]
 
-#: gymnasium task name -> robosuite environment name (PickPlaceTarget and Reach live in sb3_hier.envs.reach).
-TASKS: dict[str, str] = {"Reach": "Reach", "Lift": "Lift", "PickPlace": "PickPlaceTarget", "Stack": "Stack"}
+#: gymnasium task name -> robosuite environment name (Reach, PickPlaceTarget and ShapedLift, which is robosuite's Lift
+#: unless ``task_kwargs={"lift_reward": w}``, live in sb3_hier.envs.reach).
+TASKS: dict[str, str] = {"Reach": "Reach", "Lift": "ShapedLift", "PickPlace": "PickPlaceTarget", "Stack": "Stack"}
 #: Supported arm controllers and their action size (arm dims + 1 gripper dim).
 CONTROLLERS: dict[str, int] = {"JOINT_TORQUE": 8, "OSC_POSE": 7, "OSC_POSITION": 4}
 #: ``ctrlrange`` of the seven arm actuators of robosuite's Panda model, N·m (what robosuite clips torques to).
@@ -163,7 +164,8 @@ class PandaEnv(gym.Env):
     :param camera: camera for ``render()``.
     :param render_size: ``(width, height)`` of ``render()`` images.
     :param task_kwargs: extra keyword arguments for the robosuite environment (e.g. ``target_low``/``target_high``/
-        ``success_threshold`` for Reach and PickPlace, ``table_friction``, ``placement_initializer``).
+        ``success_threshold`` for Reach and PickPlace, ``lift_reward`` for Lift's dense lifting term (see
+        :class:`sb3_hier.envs.reach.ShapedLift`), ``table_friction``, ``placement_initializer``).
     :param cache_action_limits: compute the controller's action limits once per reset instead of three times per
         physics substep (see :func:`cache_controller_limits`); bit-identical results.
     """

@@ -7,6 +7,7 @@ caches ids (re-run after every hard reset, which rebuilds the ``MjSim``), ``_set
 sensors, ``_reset_internal`` samples the episode, ``reward`` and ``_check_success`` define the task.
 
 * **Reach** – move the end effector (the grip site between the fingertips) to a random 3-D target above the table.
+* **ShapedLift** – robosuite's Lift with an optional dense lifting term (``lift_reward``; 0 gives Lift's own reward).
 * **PickPlaceTarget** – the seed's Pick-and-Place, "grasp a block from a table and lift it to a target position":
   robosuite's Lift scene plus a random target point *above* the table that the cube must be brought to.
   (robosuite's own ``PickPlace`` is a different, bin-sorting task, hence the name.)
@@ -35,7 +36,7 @@ with require("robosuite", feature=__name__):
     from robosuite.utils.mjcf_utils import new_site
     from robosuite.utils.observables import Observable, sensor
 
-__all__ = ["Reach", "PickPlaceTarget"]
+__all__ = ["Reach", "PickPlaceTarget", "ShapedLift"]
 
 #: Target box of Reach, relative to the table-top centre (x towards the far edge, y left, z up), in metres. The Panda
 #: base sits at x ≈ -0.56, so the far corner (0.15, ±0.2, 0.35) is ≈ 0.8 m from the shoulder, inside its 0.855 m reach.
@@ -45,6 +46,8 @@ REACH_TARGET_HIGH = (0.15, 0.20, 0.35)
 #: centre of a cube resting on the table, i.e. outside the 0.05 m success ball: pushing the cube cannot succeed.
 PICKPLACE_TARGET_LOW = (-0.12, -0.12, 0.10)
 PICKPLACE_TARGET_HIGH = (0.12, 0.12, 0.25)
+#: Height of the cube centre above the table top from which robosuite's Lift counts a success, metres.
+LIFT_SUCCESS_HEIGHT = 0.04
 
 
 def _add_target_site(arena: TableArena, name: str, rgba: tuple[float, float, float, float]) -> None:
@@ -268,3 +271,45 @@ class PickPlaceTarget(Lift):
 
     def _check_success(self) -> bool:
         return self.cube_target_distance() < self.success_threshold
+
+
+class ShapedLift(Lift):
+    """robosuite's Lift with an optional dense *lifting* term in its shaped reward (``lift_reward=0``: Lift exactly).
+
+    robosuite's shaped Lift reward pays reaching ``1 − tanh(10 d)`` and grasping 0.25, then jumps to 2.25 once the
+    cube centre is 4 cm above the table top: nothing tells a grasping policy that *up* is the way to the jump. Here,
+    while the cube is grasped, ``lift_reward`` × the fraction of that 4 cm already climbed is added (robosuite's staged
+    rewards of Stack/PickPlace have the same "while grasped" gate). With ``lift_reward ≤ 1`` no unsuccessful state earns
+    more than success (1 + 0.25 + 1 = 2.25), and robosuite's normalisation by 2.25 is kept, so ``reward_scale`` stays
+    the maximum per step. Success is robosuite's, unchanged.
+
+    :param lift_reward: weight of the lifting term, in [0, 1] (before normalisation).
+    :param kwargs: every other argument of robosuite's ``Lift`` (robots, controller, reward_shaping, seed, …).
+    """
+
+    def __init__(self, robots: Any, lift_reward: float = 0.0, **kwargs: Any) -> None:
+        if isinstance(lift_reward, bool) or not isinstance(lift_reward, (int, float)) or not 0.0 <= lift_reward <= 1.0:
+            raise ValueError(
+                f"lift_reward={lift_reward!r}: must be a number in [0, 1] (above 1, holding a grasped cube just below "
+                "the success height would pay more than success)"
+            )
+        self.lift_reward = float(lift_reward)
+        super().__init__(robots=robots, **kwargs)
+
+    def lift_fraction(self) -> float:
+        """How much of the climb from resting on the table to the success height the cube has done, in [0, 1]."""
+        rest = float(self.cube.size[2])  # BoxObject sizes are half-extents: the cube's centre height at rest
+        climbed = float(self.sim.data.body_xpos[self.cube_body_id][2]) - float(self.model.mujoco_arena.table_offset[2]) - rest
+        return float(np.clip(climbed / (LIFT_SUCCESS_HEIGHT - rest), 0.0, 1.0))
+
+    def reward(self, action: np.ndarray | None = None) -> float:
+        """robosuite's Lift reward plus the lifting term of the class docstring, normalised by 2.25.
+
+        :param action: unused.
+        """
+        reward = super().reward(action)
+        if self.lift_reward and self.reward_shaping and not self._check_success():
+            if self._check_grasp(gripper=self.robots[0].gripper, object_geoms=self.cube):
+                scale = 1.0 if self.reward_scale is None else self.reward_scale / 2.25
+                reward += self.lift_reward * self.lift_fraction() * scale
+        return reward
