@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
-# First Panda Lift comparison committed in results/lift (see docs/experiments.md): hsac and sac, one seed each,
-# 50,000 env steps (seed paper: 10M steps x 5 seeds; robosuite's rlkit SAC reference first passes return 300 at
-# 226k-381k steps), OSC_POSE (not the paper's joint torques: see zoo_configs/torque/), horizon 500 as robosuite's
-# benchmark, learning_starts 5000, else Table 1. Two processes (--jobs 2), one torch thread each.
-# Usage: bash results/lift.sh [RUNS_DIR]
+# Panda Lift at the cheapest configuration measured to learn on this 2-core machine (docs/experiments.md, Lift
+# section): zoo_configs' PandaLift-v0 entries (OSC_POSITION, horizon 100, robosuite's shaped reward plus the dense
+# lifting term lift_reward=1, gamma 0.98, lr 1e-3, tau 0.05, 256x256 networks, learning_starts 5000), hsac and sac,
+# one seed each (seed paper: 10M steps x 5 seeds). Two processes (--jobs 2), one torch thread each; runs checkpoint
+# model + replay buffers at every evaluation and resume when the script is run again. Then Table 2 at 0/5/10/15 N
+# plus sensor-noise and friction columns and the scripted expert (50 episodes per cell), and the learning curves.
+# Usage: bash results/lift.sh [RUNS_DIR]     (STEPS=... to change the budget, SEEDS="0 1 2" for more seeds)
 set -euo pipefail
 RUNS=${1:-runs/lift}
-STEPS=${STEPS:-50000}
+STEPS=${STEPS:-300000}
+SEEDS=${SEEDS:-0}
 export OMP_NUM_THREADS=1
-sb3-hier sweep --algos hsac sac --envs sb3_hier/PandaLift-v0 --seeds 0 --timesteps "$STEPS" --jobs 2 \
-  --hparam learning_starts=5000 --eval-freq 10000 --eval-episodes 5 --out "$RUNS"
-sb3-hier robustness "$RUNS" --force 0 5 10 15 --episodes 5 --out results/lift
+# shellcheck disable=SC2086
+sb3-hier sweep --algos sac hsac --envs sb3_hier/PandaLift-v0 --seeds $SEEDS --timesteps "$STEPS" --jobs 2 \
+  --eval-freq 10000 --eval-episodes 10 --out "$RUNS"
+sb3-hier robustness "$RUNS" --force 0 5 10 15 --noise 0.01 --friction 0.5-1.5 --expert --episodes 50 --out results/lift
 sb3-hier plot "$RUNS" --out results/lift --robustness results/lift/robustness.csv \
-  --title "Panda Lift (OSC_POSE, horizon 500), $STEPS steps, 1 seed"
+  --title "Panda Lift (OSC_POSITION, horizon 100, lift_reward 1), $STEPS steps"

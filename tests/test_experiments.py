@@ -95,7 +95,7 @@ def test_lift_configs_share_the_measured_lift_settings():
         assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]} and model_kwargs["learning_starts"] == 5000
         if algo.startswith("h"):
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
-            assert model_kwargs["manager_sliding_windows"] is True
+            assert model_kwargs["manager_sliding_windows"] is True and model_kwargs["manager_ent_coef_max"] == 0.1
         if algo == "hsac":
             assert model_kwargs["ent_coef"] == "auto_0.01"
         torque = cfg.resolve(algo, cfg.load_config(algo, LIFT, cfg.DEFAULT_CONFIG_DIR / "torque" / f"{algo}.yml"), 8)

@@ -150,6 +150,21 @@ def test_manager_entropy_coefficient_has_its_own_learning_rate(tiny_kwargs):
         HierarchicalSAC("MlpPolicy", LineEnv(), replan_on_subgoal_reached="yes")
 
 
+def test_manager_entropy_coefficient_bound_reaches_the_policy_and_survives_load(tiny_kwargs, tmp_path):
+    model = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_max=0.15, **tiny_kwargs)
+    assert model.policy.manager_ent_coef.max_log_value == pytest.approx(np.log(0.15))
+    model.learn(60)
+    model.save(tmp_path / "m")
+    loaded = HierarchicalSAC.load(tmp_path / "m", env=LineEnv())
+    assert loaded.manager_ent_coef_max == 0.15
+    assert loaded.policy.manager_ent_coef.max_log_value == pytest.approx(np.log(0.15))
+    assert HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs).policy.manager_ent_coef.max_log_value is None
+    with pytest.raises(ValueError, match="manager_ent_coef_max"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_max=-1.0)
+    with pytest.raises(ValueError, match="manager_ent_coef_max=0.5 bounds a learned α"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef=0.2, manager_ent_coef_max=0.5)
+
+
 def test_saved_levers_survive_load(tiny_kwargs, tmp_path):
     model = HierarchicalSAC(
         "MlpPolicy", LineEnv(), hide_goal_dims_from_worker=True, replan_on_subgoal_reached=True, **tiny_kwargs

@@ -268,6 +268,25 @@ def test_entropy_coefficient_errors():
         EntropyCoefficient("auto_-1", -1.0, 1e-3)
 
 
+def test_entropy_coefficient_bound_holds_against_a_runaway_and_is_checked():
+    # log π far above the target entropy on every step: unbounded, α grows by ~lr per step in log space
+    free = EntropyCoefficient("auto_0.1", target_entropy=0.0, learning_rate=0.1)
+    bounded = EntropyCoefficient("auto_0.1", target_entropy=0.0, learning_rate=0.1, max_value=0.3)
+    saturated = th.full((8, 1), 20.0)
+    for _ in range(50):
+        free.update(saturated)
+        bounded.update(saturated)
+    assert free.value().item() > 1.0
+    assert bounded.value().item() == pytest.approx(0.3)
+    for _ in range(20):  # once the entropy is above target it comes down (after Adam's momentum turns, ~6 steps)
+        bounded.update(th.full((8, 1), -20.0))
+    assert bounded.value().item() < 0.2
+    with pytest.raises(ValueError, match="manager_ent_coef_max=0.5 bounds a learned α, but manager_ent_coef=0.2 is fixed"):
+        EntropyCoefficient(0.2, 0.0, 1e-3, max_value=0.5, name="manager_ent_coef")
+    with pytest.raises(ValueError, match="ent_coef_max=0.05 is below the initial α 0.1"):
+        EntropyCoefficient("auto_0.1", 0.0, 1e-3, max_value=0.05)
+
+
 def test_fused_adam_equals_default_adam():
     th.manual_seed(0)
     a = th.nn.Sequential(th.nn.Linear(8, 32), th.nn.ReLU(), th.nn.Linear(32, 1))

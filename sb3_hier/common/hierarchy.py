@@ -113,6 +113,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param manager_ent_coef_learning_rate: Adam learning rate of the manager's learned α (default 3e-3; ``None``:
         the manager's learning rate, as SB3 does for one level). With one manager transition per c steps, α at the
         manager's rate barely moves (0.0975 → 0.087 in 15k steps).
+    :param manager_ent_coef_max: upper bound of the manager's learned α (default ``None``: unbounded, as SB3). When
+        the manager wants goals beyond ``goal_range`` its tanh saturates on some states, their log π is large, the
+        batch's mean entropy stays below target and α runs away (0.08 → 300 on torque Reach, → 2 on Lift in 20k
+        steps), after which the entropy bonus swamps the reward. The bound keeps α at an exploring but sane
+        temperature (docs/benchmarks.md §3f).
     :param manager_target_entropy: target entropy of the manager's learned α, in its [-1, 1] goal units (default
         0.0; ``"auto"`` = −goal_dim as in SB3). The higher target keeps the manager exploring sub-goals longer.
     :param manager_reward_scale: R = scale × Σ env rewards over the segment. Default 0.1 (HIRO): the sum over c = 10
@@ -212,6 +217,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         manager_gradient_steps: int = 1,
         manager_ent_coef: float | str = "auto_0.1",
         manager_ent_coef_learning_rate: float | None = 3e-3,
+        manager_ent_coef_max: float | None = None,
         manager_target_entropy: float | str = 0.0,
         manager_reward_scale: float = 0.1,
         manager_sliding_windows: bool = False,
@@ -279,6 +285,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.manager_gradient_steps = manager_gradient_steps
         self.manager_ent_coef = manager_ent_coef
         self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
+        self.manager_ent_coef_max = manager_ent_coef_max
         self.manager_target_entropy = manager_target_entropy
         self.manager_reward_scale = manager_reward_scale
         self.manager_sliding_windows = manager_sliding_windows
@@ -331,6 +338,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "ent_coef",
             "hide_goal_dims",
             "manager_target_entropy",
+            "manager_ent_coef_max",
         ):
             if name in self.policy_kwargs:
                 raise ValueError(f"policy_kwargs[{name!r}] is set by the algorithm; pass {name}=... to {type(self).__name__}")
@@ -344,6 +352,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "manager_lr_schedule": self.manager_lr_schedule,
             "manager_ent_coef": self.manager_ent_coef,
             "manager_ent_coef_learning_rate": self.manager_ent_coef_learning_rate,
+            "manager_ent_coef_max": getattr(self, "manager_ent_coef_max", None),  # None for models saved before it
             "manager_target_entropy": self.manager_target_entropy,
             "hide_goal_dims": self.hide_goal_dims_from_worker,
             "replan_tolerance": self._replan_tolerance(),

@@ -80,6 +80,7 @@ class HierarchicalPolicy(BasePolicy):
     :param manager_target_entropy: target entropy of a learned manager α (default 0; ``"auto"`` = −goal_dim).
     :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
     :param manager_ent_coef_learning_rate: learning rate of the manager's learned α (``None``: the manager's).
+    :param manager_ent_coef_max: upper bound of the manager's learned α (``None``: unbounded).
     :param hide_goal_dims: zero the goal dims' absolute values in the worker's input (HIRO's ``ZERO_OBS``).
     :param replan_tolerance: the manager also acts when the worker is within this distance of its sub-goal
         (``None``: only every ``manager_period`` steps and at episode start).
@@ -115,6 +116,7 @@ class HierarchicalPolicy(BasePolicy):
         manager_target_entropy: float | str = 0.0,
         worker_target_entropy: float | str = "auto",
         manager_ent_coef_learning_rate: float | None = None,
+        manager_ent_coef_max: float | None = None,
         hide_goal_dims: bool = False,
         replan_tolerance: float | None = None,
         fused_optimizers: bool = True,
@@ -137,6 +139,7 @@ class HierarchicalPolicy(BasePolicy):
         self.manager_target_entropy = manager_target_entropy
         self.worker_target_entropy = worker_target_entropy
         self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
+        self.manager_ent_coef_max = manager_ent_coef_max
         self.hide_goal_dims = bool(hide_goal_dims)
         self.replan_tolerance = None if replan_tolerance is None else float(replan_tolerance)
         self.fused_optimizers = fused_optimizers
@@ -156,7 +159,11 @@ class HierarchicalPolicy(BasePolicy):
         )
         alpha_lr = manager_lr_schedule(1) if manager_ent_coef_learning_rate is None else manager_ent_coef_learning_rate
         self.manager_ent_coef = EntropyCoefficient(
-            manager_ent_coef, self._target_entropy(manager_target_entropy, self.goal_dim), alpha_lr
+            manager_ent_coef,
+            self._target_entropy(manager_target_entropy, self.goal_dim),
+            alpha_lr,
+            max_value=manager_ent_coef_max,
+            name="manager_ent_coef",
         )
         self.worker_ent_coef = self._make_worker_ent_coef(lr_schedule)
         # Torch copies of the goal configuration for the training path (moved with .to(device))
@@ -214,6 +221,7 @@ class HierarchicalPolicy(BasePolicy):
             manager_target_entropy=self.manager_target_entropy,
             worker_target_entropy=self.worker_target_entropy,
             manager_ent_coef_learning_rate=self.manager_ent_coef_learning_rate,
+            manager_ent_coef_max=self.manager_ent_coef_max,
             hide_goal_dims=self.hide_goal_dims,
             replan_tolerance=self.replan_tolerance,
             fused_optimizers=self.fused_optimizers,

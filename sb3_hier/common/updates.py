@@ -14,6 +14,7 @@ actor loss is back-propagated (SB3 computes those weight gradients and throws th
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import contextmanager
 from typing import Any, NamedTuple
@@ -88,15 +89,32 @@ class EntropyCoefficient(nn.Module):
         starting at 0.1), exactly like SB3's ``SAC(ent_coef=...)``.
     :param target_entropy: entropy target of the learned α (SB3's default is ``-action_dim``).
     :param learning_rate: Adam learning rate of log α.
+    :param max_value: upper bound of a learned α (``None``: unbounded, as SB3). Each step is projected back onto
+        α ≤ ``max_value``, so Adam's momentum cannot carry α past it.
+    :param name: the argument's name in error messages.
     """
 
-    def __init__(self, ent_coef: float | str, target_entropy: float, learning_rate: float) -> None:
+    def __init__(
+        self,
+        ent_coef: float | str,
+        target_entropy: float,
+        learning_rate: float,
+        max_value: float | None = None,
+        name: str = "ent_coef",
+    ) -> None:
         super().__init__()
         self.log_ent_coef: nn.Parameter
         self.fixed_ent_coef: th.Tensor
         self.target_entropy = float(target_entropy)
         self.optimizer: th.optim.Optimizer | None = None
-        learned, init_value = check_ent_coef("ent_coef", ent_coef)
+        learned, init_value = check_ent_coef(name, ent_coef)
+        self.max_log_value: float | None = None
+        if max_value is not None:
+            if not learned:
+                raise ValueError(f"{name}_max={max_value!r} bounds a learned α, but {name}={ent_coef!r} is fixed")
+            if not max_value >= init_value:
+                raise ValueError(f"{name}_max={max_value!r} is below the initial α {init_value} of {name}={ent_coef!r}")
+            self.max_log_value = math.log(max_value)
         if learned:
             # log α is optimised, not α (softlearning#37), exactly as SB3 does
             self.log_ent_coef = nn.Parameter(th.log(th.ones(1) * init_value))
@@ -126,6 +144,9 @@ class EntropyCoefficient(nn.Module):
         self.optimizer.zero_grad()
         loss.backward()
         self.optimizer.step()
+        if self.max_log_value is not None:
+            with th.no_grad():
+                self.log_ent_coef.clamp_(max=self.max_log_value)
         return loss.detach()
 
 

@@ -222,6 +222,8 @@ def check_hierarchy_arguments(model: Any) -> None:
         model.manager_ent_coef_learning_rate = check_float(
             "manager_ent_coef_learning_rate", model.manager_ent_coef_learning_rate, minimum=0.0, strict=True
         )
+    if model.manager_ent_coef_max is not None:
+        model.manager_ent_coef_max = check_float("manager_ent_coef_max", model.manager_ent_coef_max, minimum=0.0, strict=True)
     for name in (
         "worker_bootstraps_through_termination",
         "replan_on_subgoal_reached",
