@@ -96,6 +96,7 @@ def test_lift_configs_share_the_measured_lift_settings():
         if algo.startswith("h"):
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
             assert model_kwargs["manager_sliding_windows"] is True and model_kwargs["manager_ent_coef_max"] == 0.1
+            assert model_kwargs["worker_env_reward_weight"] == 1.0
         if algo == "hsac":
             assert model_kwargs["ent_coef"] == "auto_0.01"
         torque = cfg.resolve(algo, cfg.load_config(algo, LIFT, cfg.DEFAULT_CONFIG_DIR / "torque" / f"{algo}.yml"), 8)

@@ -82,6 +82,7 @@ sb3_hier/PandaLift-v0:
   manager_tau: 0.05
   manager_sliding_windows: true
   manager_ent_coef_max: 0.1           # α ran away unbounded (0.02 -> 2.2 in 20k steps; docs/benchmarks.md §3f)
+  worker_env_reward_weight: 1.0       # the worker is also paid Lift's reward: goals alone never taught it to grasp
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"
 
 # PickPlace and Stack keep the first comparison's OSC_POSE setting until they are measured at Lift's.
