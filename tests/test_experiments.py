@@ -121,6 +121,9 @@ def test_reach_configs_share_the_reaching_settings(folder):
             assert "goal_range" not in model_kwargs
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
             assert model_kwargs["manager_tau"] == 0.05 and model_kwargs["manager_sliding_windows"] is True
+        if algo.startswith("h"):  # under torque both hierarchies' workers also get the env reward (benchmarks.md §3f)
+            torque_only = (model_kwargs.get("worker_env_reward_weight"), model_kwargs.get("manager_ent_coef_max"))
+            assert torque_only == ((1.0, 0.1) if folder else (None, None))
 
 
 def test_config_errors_list_the_valid_choices(tmp_path):

@@ -50,6 +50,8 @@ sb3_hier/PandaReach-v0:
   manager_tau: 0.05
   manager_sliding_windows: true       # c-step windows from every step: 10x the manager's data (benchmarks.md §3)
   goal_range: 0.2                     # m per c = 10 steps: about what the hand covers (benchmarks.md §3e)
+  worker_env_reward_weight: 1.0       # under torque the worker is also paid Reach's reward (benchmarks.md §3f)
+  manager_ent_coef_max: 0.1           # bound the manager's α (it ran away to 6.8 and 313 without)
   env_kwargs: "dict(controller='JOINT_TORQUE', horizon=50)"
 
 sb3_hier/PandaLift-v0: &panda
