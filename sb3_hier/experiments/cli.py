@@ -240,7 +240,7 @@ def add_commands(sub: Any) -> None:
                    help="FrictionRandomization scale ranges, 0 < LOW <= HIGH, a column each at 0 N, e.g. 0.5-1.5")  # fmt: skip
     r.add_argument("--expert", action="store_true",
                    help="add a row for the scripted expert (ScriptedExpert) on the env and env kwargs of each env's "
-                   "first run, same episodes, every column; skipped with a note for JOINT_TORQUE, non-Panda envs")  # fmt: skip
+                   "first run, same episodes, every column; skipped with a note for non-Panda envs")  # fmt: skip
     r.add_argument("--episodes", type=int, default=10, help="episodes per run and column")
     r.add_argument("--seed", type=int, default=10_000, help="seed of the first episode (episode k: SEED + k)")
     r.add_argument("--stochastic", action="store_true", help="sample the runs' actions instead of the deterministic ones")

@@ -348,7 +348,7 @@ def robustness(
     :param noises: SensorNoise stds, one column each (at 0 N).
     :param frictions: FrictionRandomization scale ranges (``"0.5-1.5"`` or pairs), one column each (at 0 N).
     :param expert: add the scripted expert's row per env (skipped, with a printed note, where it cannot drive the
-        env: a non-Panda env or the ``JOINT_TORQUE`` controller).
+        env: a non-Panda env; OSC and ``JOINT_TORQUE`` controllers are both driven).
     :return: ``rows``, ``aggregate``, ``markdown``, ``notes`` and the written ``files``.
     :raises ValueError: on a negative force or std, or a malformed friction range.
     """
