@@ -1,21 +1,23 @@
 algo: sac
 env: sb3_hier/PandaLift-v0
 seed: 0
-timesteps: 25000
+timesteps: 140000
 n_envs: 1
 env_kwargs:
-  controller: OSC_POSE
+  controller: OSC_POSITION
+  horizon: 100
+  task_kwargs:
+    lift_reward: 1.0
 policy: MlpPolicy
 config_file: /work/main/zoo_configs/sac.yml
-overrides:
-  learning_starts: 5000
+overrides: {}
 hyperparams:
-  learning_rate: 0.0003
+  learning_rate: 0.001
   batch_size: 256
-  buffer_size: 25000
-  ent_coef: 0.2
-  gamma: 0.99
-  tau: 0.005
+  buffer_size: 140000
+  ent_coef: auto
+  gamma: 0.98
+  tau: 0.05
   learning_starts: 5000
   policy_kwargs:
     net_arch:
@@ -23,5 +25,5 @@ hyperparams:
     - 256
 eval:
   freq: 10000
-  episodes: 5
+  episodes: 10
   seed: 10000
