@@ -32,6 +32,8 @@ hyperparams:
     - 64
     - 64
   manager_sliding_windows: true
+  worker_env_reward_weight: 1.0
+  manager_ent_coef_max: 0.1
 eval:
   freq: 2500
   episodes: 10

@@ -7,8 +7,10 @@ env_kwargs:
   controller: JOINT_TORQUE
   horizon: 50
 policy: MlpPolicy
-config_file: zoo_configs/torque/hsac.yml
-overrides: {}
+config_file: /work/main/zoo_configs/torque/hsac.yml
+overrides:
+  worker_env_reward_weight: 1.0
+  manager_ent_coef_max: 0.1
 hyperparams:
   manager_period: 10
   learning_rate: 0.001
@@ -33,6 +35,8 @@ hyperparams:
     - 64
   manager_sliding_windows: true
   goal_range: 0.2
+  worker_env_reward_weight: 1.0
+  manager_ent_coef_max: 0.1
 eval:
   freq: 2500
   episodes: 10
