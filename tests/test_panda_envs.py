@@ -177,6 +177,8 @@ def test_lift_reward_adds_the_climbed_fraction_while_grasped_and_never_beats_suc
     assert r1[~s1].max() <= 1.0 + 1e-12 and np.all(r1[s1] == 1.0)
     with pytest.raises(ValueError, match="lift_reward=1.5"):
         PandaEnv("Lift", controller="OSC_POSITION", task_kwargs={"lift_reward": 1.5})
+    with pytest.raises(TypeError, match="lift_reward must be a number in \\[0, 1\\], got str 'high'"):
+        PandaEnv("Lift", controller="OSC_POSITION", task_kwargs={"lift_reward": "high"})
 
 
 def test_success_pickplace_state_and_sparse_reward() -> None:

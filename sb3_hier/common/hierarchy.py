@@ -352,7 +352,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "manager_lr_schedule": self.manager_lr_schedule,
             "manager_ent_coef": self.manager_ent_coef,
             "manager_ent_coef_learning_rate": self.manager_ent_coef_learning_rate,
-            "manager_ent_coef_max": getattr(self, "manager_ent_coef_max", None),  # None for models saved before it
+            "manager_ent_coef_max": self.manager_ent_coef_max,
             "manager_target_entropy": self.manager_target_entropy,
             "hide_goal_dims": self.hide_goal_dims_from_worker,
             "replan_tolerance": self._replan_tolerance(),

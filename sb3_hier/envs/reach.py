@@ -278,7 +278,8 @@ class ShapedLift(Lift):
 
     robosuite's shaped Lift reward pays reaching ``1 − tanh(10 d)`` and grasping 0.25, then jumps to 2.25 once the
     cube centre is 4 cm above the table top: nothing tells a grasping policy that *up* is the way to the jump. Here,
-    while the cube is grasped, ``lift_reward`` × the fraction of that 4 cm already climbed is added (robosuite's staged
+    while the cube is grasped, ``lift_reward`` × the fraction already climbed from resting on the table (centre at
+    half the cube's height) to that success height (:meth:`lift_fraction`) is added (robosuite's staged
     rewards of Stack/PickPlace have the same "while grasped" gate). With ``lift_reward ≤ 1`` no unsuccessful state earns
     more than success (1 + 0.25 + 1 = 2.25), and robosuite's normalisation by 2.25 is kept, so ``reward_scale`` stays
     the maximum per step. Success is robosuite's, unchanged.
@@ -288,7 +289,9 @@ class ShapedLift(Lift):
     """
 
     def __init__(self, robots: Any, lift_reward: float = 0.0, **kwargs: Any) -> None:
-        if isinstance(lift_reward, bool) or not isinstance(lift_reward, (int, float)) or not 0.0 <= lift_reward <= 1.0:
+        if isinstance(lift_reward, bool) or not isinstance(lift_reward, (int, float)):
+            raise TypeError(f"lift_reward must be a number in [0, 1], got {type(lift_reward).__name__} {lift_reward!r}")
+        if not 0.0 <= lift_reward <= 1.0:
             raise ValueError(
                 f"lift_reward={lift_reward!r}: must be a number in [0, 1] (above 1, holding a grasped cube just below "
                 "the success height would pay more than success)"
