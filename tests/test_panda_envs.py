@@ -92,6 +92,24 @@ def test_goal_spec_is_plain_data_on_the_right_dims(task: str) -> None:
     env.close()
 
 
+def test_goal_blocks_choose_the_sub_goal_and_reject_what_the_task_lacks() -> None:
+    """``goal_blocks`` replaces the task's default sub-goal, and the algorithm's "auto" reads it."""
+    env = gym.make("sb3_hier/PandaLift-v0", horizon=5, controller="OSC_POSITION", goal_blocks=(("eef_pos", 0.2),))
+    u = env.unwrapped
+    dims, ranges = resolve_goal_config(env.observation_space, "auto", "auto", env=env)
+    assert dims.tolist() == u.obs_indices("eef_pos").tolist() and ranges.tolist() == pytest.approx([0.2] * 3)
+    assert find_goal_spec(env).names == ("eef_pos_x", "eef_pos_y", "eef_pos_z")
+    env.close()
+    with pytest.raises(ValueError, match="goal_blocks.*target_pos.*unknown block"):
+        PandaEnv("Lift", horizon=5, goal_blocks=(("target_pos", 0.1),))
+    with pytest.raises(ValueError, match="half_range must be a number > 0"):
+        PandaEnv("Lift", horizon=5, goal_blocks=(("eef_pos", 0.0),))
+    with pytest.raises(TypeError, match="goal_blocks='eef_pos'"):
+        PandaEnv("Lift", horizon=5, goal_blocks="eef_pos")
+    with pytest.raises(ValueError, match="listed twice"):
+        PandaEnv("Lift", horizon=5, goal_blocks=(("eef_pos", 0.1), ("eef_pos", 0.2)))
+
+
 @pytest.mark.parametrize("task", ["Lift", "Stack"])
 def test_seeded_reset_reproducible(task: str) -> None:
     env_a = PandaEnv(task, horizon=50)

@@ -26,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")  # the enqueued trial overflows on purpose
 def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path, tiny_tune_settings):
     s = tiny_tune_settings(tmp_path / "study")
     study = open_study(s, create=True)

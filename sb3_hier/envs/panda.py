@@ -168,6 +168,9 @@ class PandaEnv(gym.Env):
         :class:`sb3_hier.envs.reach.ShapedLift`), ``table_friction``, ``placement_initializer``).
     :param cache_action_limits: compute the controller's action limits once per reset instead of three times per
         physics substep (see :func:`cache_controller_limits`); bit-identical results.
+    :param goal_blocks: the sub-goal's observation blocks and their half-ranges in metres, e.g.
+        ``(("eef_pos", 0.2),)``: what ``goal_dims="auto"``/``goal_range="auto"`` of the hierarchies read from
+        :attr:`goal_spec`. ``None`` (default): the task's :data:`GOAL_BLOCKS`.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -190,6 +193,7 @@ class PandaEnv(gym.Env):
         render_size: tuple[int, int] = (256, 256),
         task_kwargs: dict[str, Any] | None = None,
         cache_action_limits: bool = True,
+        goal_blocks: Sequence[tuple[str, float]] | None = None,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"task={task!r}: expected one of {list(TASKS)}")
@@ -275,13 +279,32 @@ class PandaEnv(gym.Env):
         dims: list[int] = []
         ranges: list[float] = []
         names: list[str] = []
-        for block, half_range in GOAL_BLOCKS[task]:
+        for block, half_range in self._check_goal_blocks(goal_blocks) if goal_blocks is not None else GOAL_BLOCKS[task]:
             b0, b1 = self.obs_layout[block]
             dims += list(range(b0, b1))
             ranges += [half_range] * (b1 - b0)
             names += [f"{block}_{_AXES[i]}" for i in range(b1 - b0)]
         self.goal_spec = GoalSpec(dims=tuple(dims), ranges=tuple(ranges), names=tuple(names))
         self._t = 0
+
+    def _check_goal_blocks(self, goal_blocks: Any) -> list[tuple[str, float]]:
+        """Validate ``goal_blocks`` against this task's layout; the error names the argument and what is allowed."""
+        allowed = f"(block, half_range) pairs with block one of {list(self.obs_layout)} and half_range > 0"
+        if isinstance(goal_blocks, (str, bytes)) or not isinstance(goal_blocks, Sequence) or len(goal_blocks) == 0:
+            raise TypeError(f"goal_blocks={goal_blocks!r}: expected a non-empty sequence of {allowed}")
+        checked: list[tuple[str, float]] = []
+        for item in goal_blocks:
+            if isinstance(item, (str, bytes)) or not isinstance(item, Sequence) or len(item) != 2:
+                raise TypeError(f"goal_blocks entry {item!r}: expected {allowed}")
+            block, half_range = item
+            if block not in self.obs_layout:
+                raise ValueError(f"goal_blocks entry {item!r}: unknown block for task {self.task!r}; expected {allowed}")
+            if isinstance(half_range, bool) or not isinstance(half_range, (int, float)) or not float(half_range) > 0:
+                raise ValueError(f"goal_blocks entry {item!r}: half_range must be a number > 0 (metres)")
+            if any(block == b for b, _ in checked):
+                raise ValueError(f"goal_blocks={goal_blocks!r}: block {block!r} is listed twice")
+            checked.append((str(block), float(half_range)))
+        return checked
 
     # -- introspection -----------------------------------------------------------------------------------------------
     @property
