@@ -23,6 +23,7 @@ from sb3_hier.experiments.train import read_evaluations, train
 ENV = "sb3_hier/PointMassDense-v0"
 REACH = "sb3_hier/PandaReach-v0"
 LIFT = "sb3_hier/PandaLift-v0"
+STACK = "sb3_hier/PandaStack-v0"
 TINY = ["policy_kwargs=dict(net_arch=[16, 16])", "learning_starts=50", "batch_size=16"]
 TINY_H = [*TINY, "manager_batch_size=8", "manager_period=5"]
 EVAL = {"eval_freq": 100, "eval_episodes": 2}
@@ -52,7 +53,7 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
     for env_id in cfg.registered_env_ids():
         hp = cfg.load_config(algo, env_id)
         model_kwargs, run = cfg.resolve(algo, hp, action_dim=7)
-        if env_id in (REACH, LIFT):
+        if env_id in (REACH, LIFT, STACK):
             continue  # measured settings, pinned by test_reach_configs_share_the_reaching_settings and the Lift test
         assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
         assert model_kwargs["buffer_size"] == 1_000_000
@@ -90,7 +91,12 @@ def test_lift_configs_share_the_measured_lift_settings():
     """Every algorithm gets the same Lift settings (benchmarks.md §3f); the torque files keep the seed's controller."""
     for algo in sorted(cfg.ALGOS):
         model_kwargs, run = cfg.resolve(algo, cfg.load_config(algo, LIFT), action_dim=4)
-        assert run["env_kwargs"] == {"controller": "OSC_POSITION", "horizon": 100, "task_kwargs": {"lift_reward": 1.0}}
+        hand_goals = {"goal_blocks": (("eef_pos", 0.2),)} if algo.startswith("h") else {}  # benchmarks.md §3g
+        lift_env = {"controller": "OSC_POSITION", "horizon": 100, "task_kwargs": {"lift_reward": 1.0}}
+        assert run["env_kwargs"] == {**lift_env, **hand_goals}
+        stack_kwargs, stack_run = cfg.resolve(algo, cfg.load_config(algo, STACK), action_dim=4)
+        assert stack_run["env_kwargs"] == {"controller": "OSC_POSITION", "horizon": 150, **hand_goals}
+        assert repr(stack_kwargs) == repr(model_kwargs)  # Stack runs at Lift's settings (repr: action-noise objects)
         assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (1e-3, 0.98, 0.05)
         assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]} and model_kwargs["learning_starts"] == 5000
         if algo.startswith("h"):
@@ -121,9 +127,9 @@ def test_reach_configs_share_the_reaching_settings(folder):
             assert "goal_range" not in model_kwargs
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
             assert model_kwargs["manager_tau"] == 0.05 and model_kwargs["manager_sliding_windows"] is True
-        if algo.startswith("h"):  # under torque both hierarchies' workers also get the env reward (benchmarks.md §3f)
-            torque_only = (model_kwargs.get("worker_env_reward_weight"), model_kwargs.get("manager_ent_coef_max"))
-            assert torque_only == ((1.0, 0.1) if folder else (None, None))
+        if algo.startswith("h"):  # both controllers: the worker also gets the env reward, α bounded (benchmarks.md §3f/§3g)
+            levers = (model_kwargs.get("worker_env_reward_weight"), model_kwargs.get("manager_ent_coef_max"))
+            assert levers == (1.0, 0.1)
 
 
 def test_config_errors_list_the_valid_choices(tmp_path):

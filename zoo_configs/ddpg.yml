@@ -51,7 +51,7 @@ sb3_hier/PandaReach-v0:
 # Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md §3f): OSC_POSITION (the cube
 # needs no wrist turn), horizon 100 (the scripted expert lifts in ~35 steps), robosuite's shaped reward plus a dense
 # lifting term while grasped (`lift_reward`), gamma 0.98, rl-zoo3's robotics lr/tau.
-sb3_hier/PandaLift-v0:
+sb3_hier/PandaLift-v0: &lift
   <<: *default
   n_timesteps: !!float 3e5
   learning_starts: 5000
@@ -60,13 +60,16 @@ sb3_hier/PandaLift-v0:
   tau: 0.05
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"
 
-# PickPlace and Stack keep the first comparison's OSC_POSE setting until they are measured at Lift's.
-sb3_hier/PandaPickPlace-v0: &panda
+# Stack at Lift's settings (issue 12): OSC_POSITION, robosuite's staged Stack reward, horizon 150 (the scripted
+# expert stacks in ~75 steps).
+sb3_hier/PandaStack-v0:
+  <<: *lift
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=150)"
+
+# PickPlace keeps the first comparison's OSC_POSE setting until it is measured at Lift's.
+sb3_hier/PandaPickPlace-v0:
   <<: *default
   env_kwargs: "dict(controller='OSC_POSE')"
-
-sb3_hier/PandaStack-v0:
-  <<: *panda
 
 sb3_hier/PointMaze_UMaze-v3: &robotics_maze      # gymnasium-robotics: Dict observations
   <<: *default

@@ -61,12 +61,14 @@ sb3_hier/PandaReach-v0:
   manager_gamma: 0.95
   manager_tau: 0.05
   manager_sliding_windows: true       # c-step windows from every step: 10x the manager's data (benchmarks.md §3)
+  manager_ent_coef_max: 0.1           # as under torque: bounds the manager's α (benchmarks.md §3f)
+  worker_env_reward_weight: 1.0       # as under torque: the worker is also paid Reach's reward (benchmarks.md §3g)
   env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
 
 # Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md §3f): OSC_POSITION (the cube
 # needs no wrist turn), horizon 100 (the scripted expert lifts in ~35 steps), robosuite's shaped reward plus a dense
 # lifting term while grasped (`lift_reward`), gamma 0.98, rl-zoo3's robotics lr/tau.
-sb3_hier/PandaLift-v0:
+sb3_hier/PandaLift-v0: &lift
   <<: *default
   n_timesteps: !!float 3e5
   learning_starts: 5000
@@ -79,15 +81,20 @@ sb3_hier/PandaLift-v0:
   manager_sliding_windows: true
   manager_ent_coef_max: 0.1           # α ran away unbounded (0.02 -> 2.2 in 20k steps; docs/benchmarks.md §3f)
   worker_env_reward_weight: 1.0       # the worker is also paid Lift's reward: goals alone never taught it to grasp
-  env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"
+  # sub-goals: hand displacement only, ±0.2 m per c = 10 steps (cube dims: the manager's goals collapsed to the box's
+  # corners and drove the hand away; benchmarks.md §3g)
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0), goal_blocks=(('eef_pos', 0.2),))"
 
-# PickPlace and Stack keep the first comparison's OSC_POSE setting until they are measured at Lift's.
-sb3_hier/PandaPickPlace-v0: &panda
+# Stack at Lift's settings (issue 12): OSC_POSITION, robosuite's staged Stack reward, horizon 150 (the scripted
+# expert stacks in ~75 steps).
+sb3_hier/PandaStack-v0:
+  <<: *lift
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=150, goal_blocks=(('eef_pos', 0.2),))"
+
+# PickPlace keeps the first comparison's OSC_POSE setting until it is measured at Lift's.
+sb3_hier/PandaPickPlace-v0:
   <<: *default
   env_kwargs: "dict(controller='OSC_POSE')"
-
-sb3_hier/PandaStack-v0:
-  <<: *panda
 
 sb3_hier/PointMaze_UMaze-v3: &robotics_maze      # gymnasium-robotics: Dict observations
   <<: *default
