@@ -1,7 +1,7 @@
 algo: hsac
 env: sb3_hier/PandaLift-v0
 seed: 0
-timesteps: 40000
+timesteps: 70000
 n_envs: 1
 env_kwargs:
   controller: OSC_POSITION
@@ -9,13 +9,18 @@ env_kwargs:
   task_kwargs:
     lift_reward: 1.0
 policy: MlpPolicy
-config_file: /work/main/zoo_configs/hsac.yml
-overrides: {}
+config_file: /work/runs/lift4/hsac_lift.yml
+overrides:
+  goal_dims:
+  - 21
+  - 22
+  - 23
+  goal_range: 0.2
 hyperparams:
   manager_period: 10
   learning_rate: 0.001
   batch_size: 256
-  buffer_size: 40000
+  buffer_size: 70000
   ent_coef: auto_0.01
   manager_learning_rate: 0.001
   manager_gradient_steps: 1
@@ -23,7 +28,7 @@ hyperparams:
   manager_target_entropy: 0.0
   worker_bootstraps_through_termination: true
   manager_batch_size: 128
-  manager_buffer_size: 40000
+  manager_buffer_size: 70000
   gamma: 0.98
   manager_gamma: 0.95
   tau: 0.05
@@ -36,7 +41,12 @@ hyperparams:
   manager_sliding_windows: true
   manager_ent_coef_max: 0.1
   worker_env_reward_weight: 1.0
+  goal_dims:
+  - 21
+  - 22
+  - 23
+  goal_range: 0.2
 eval:
-  freq: 10000
+  freq: 5000
   episodes: 10
   seed: 10000

@@ -7,7 +7,7 @@ env_kwargs:
   controller: OSC_POSITION
   horizon: 50
 policy: MlpPolicy
-config_file: /work/main/zoo_configs/hddpg.yml
+config_file: /work/runs/reach2_cfg/hddpg.yml
 overrides: {}
 hyperparams:
   manager_period: 10
@@ -32,6 +32,8 @@ hyperparams:
     - 64
     - 64
   manager_sliding_windows: true
+  manager_ent_coef_max: 0.1
+  worker_env_reward_weight: 1.0
 eval:
   freq: 2500
   episodes: 10
