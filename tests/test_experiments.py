@@ -252,6 +252,27 @@ def test_resume_after_a_crash_continues_with_the_buffers(tmp_path):
     assert train("hsac", ENV, out, timesteps=400, hparams=TINY_H, env_kwargs=SHORT).skipped
 
 
+def test_resume_grows_the_buffers_to_the_new_budget_and_refuses_changed_settings(tmp_path):
+    out = tmp_path / "run"
+    args = {"env_kwargs": SHORT, "eval_freq": 100, "eval_episodes": 1}
+    first = [*TINY_H, "buffer_size=150", "manager_buffer_size=30"]
+    train("hsac", ENV, out, timesteps=200, hparams=first, **args)
+    config = (out / "config.yml").read_text()
+    # the checkpoint keeps its own hyperparameters and env: a resume that asks for others would silently ignore them
+    with pytest.raises(cfg.ConfigError, match=r"learning_rate: 0\.0003 -> 0\.001\..*its config\.yml"):
+        train("hsac", ENV, out, timesteps=400, hparams=[*first, "learning_rate=1e-3"], **args)
+    with pytest.raises(cfg.ConfigError, match=r"env_kwargs: \{'horizon': 40\} -> \{'horizon': 30\}"):
+        train("hsac", ENV, out, timesteps=400, hparams=first, **{**args, "env_kwargs": {"horizon": 30}})
+    assert (out / "config.yml").read_text() == config  # a refused resume rewrites nothing
+    # more steps, larger buffers (as train's cap at the run's steps gives): they grow instead of overwriting the oldest
+    res = train("hsac", ENV, out, timesteps=400, hparams=[*TINY_H, "buffer_size=390", "manager_buffer_size=100"], **args)
+    worker, manager = res.model.replay_buffer, res.model.manager_buffer
+    assert (worker.buffer_size, manager.buffer_size) == (390, 100)
+    assert worker.size() == 150 + 200  # kept at the old 150 it would hold 150
+    assert manager.size() > 60  # the old ring's 30 rows + the new segments (30 without growing)
+    assert yaml.safe_load((out / "config.yml").read_text())["hyperparams"]["buffer_size"] == 390
+
+
 def test_sweep_skips_finished_runs(swept, capsys):
     stamp = {p: p.stat().st_mtime_ns for p in swept.rglob("model.zip") if p.parent.name != "checkpoint"}
     assert len(stamp) == 4

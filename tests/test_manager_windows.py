@@ -380,3 +380,31 @@ def test_a_non_bool_is_refused_naming_the_argument(algo, value):
     with pytest.raises(TypeError, match="manager_sliding_windows"):
         algo("MlpPolicy", ENV_ID, manager_sliding_windows=value)
     assert algo("MlpPolicy", ENV_ID, manager_sliding_windows=np.bool_(True)).manager_sliding_windows
+
+
+def test_growing_a_wrapped_ring_keeps_every_window_and_link():
+    """``grow`` (a resumed run with a larger budget) keeps each stored row's windows bit for bit, oldest first."""
+    buf, segments = scripted_buffer(size=8)
+    assert buf.full and buf.size() == 8 < len(segments)  # the ring has overwritten its oldest rows
+    stored = [s for s in range(len(segments)) if (buf.row_serials == s).any()]
+    keys = [(s, j) for s in stored for j in range(segments[s].length)]
+
+    def windows() -> dict[tuple[int, int], dict[str, np.ndarray]]:
+        rows = np.array([row_of(buf, s) for s, _ in keys])
+        got = as_numpy(buf.get_windows(rows, np.array([j for _, j in keys]), DIMS))
+        return {key: {name: value[n] for name, value in got.items()} for n, key in enumerate(keys)}
+
+    before = windows()
+    buf.grow(32)
+    assert (buf.buffer_size, buf.size(), buf.full) == (32, 8, False)
+    assert buf.row_serials[:8].tolist() == stored  # oldest first
+    after = windows()
+    for key in keys:
+        for name in before[key]:
+            np.testing.assert_array_equal(after[key][name], before[key][name], err_msg=f"{name} of serial {key}")
+    # env 1's episode is still running: its next segment links to its last stored one, at that row's new place
+    last = max(s for s in stored if segments[s].env == 1)
+    buf.end_segment(1, state(1, 15), terminated=False, truncated=False)
+    assert buf.next_rows(np.array([row_of(buf, last)])).tolist() == [8]
+    with pytest.raises(ValueError, match="manager_buffer_size=16"):
+        buf.grow(16)

@@ -19,6 +19,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
+from stable_baselines3.common.buffers import ReplayBuffer
 
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.validation import check_int
@@ -120,6 +121,36 @@ class ManagerSegmentBuffer:
             self.next_serials = np.full(n, -1, dtype=np.int64)
             self._serial = 0
             self.reset_pending()
+
+    def grow(self, buffer_size: int) -> None:
+        """Enlarge the ring in place to ``buffer_size`` rows, keeping every stored row (oldest first) and its links.
+
+        A run resumed with more steps than its checkpoint's capacity (``sb3-hier train --resume``) would otherwise
+        overwrite its oldest transitions once the old ring is full, unlike the same run done in one go.
+
+        :param buffer_size: the new capacity; at least the current one.
+        :raises ValueError: when ``buffer_size`` is smaller than the current capacity.
+        """
+        new = check_int("manager_buffer_size", buffer_size)
+        if new < self.buffer_size:
+            raise ValueError(f"manager_buffer_size={new}: the buffer holds up to {self.buffer_size} rows; it only grows")
+        if new == self.buffer_size:
+            return
+        order = _chronological_rows(self.pos, self.full, self.buffer_size)
+        # old row -> new row, for the links between segments (rows not stored map to -1)
+        moved = np.full(self.buffer_size, -1, dtype=np.int64)
+        moved[order] = np.arange(len(order))
+        for name in _ROW_ARRAYS:
+            old = getattr(self, name)
+            fill = -1 if name in ("next_row", "row_serials", "next_serials") else 0
+            grown = np.full((new, *old.shape[1:]), fill, dtype=old.dtype)
+            grown[: len(order)] = old[order]
+            setattr(self, name, grown)
+        linked = self.next_row >= 0
+        self.next_row[linked] = moved[self.next_row[linked]]
+        last = self._last_row >= 0
+        self._last_row[last] = moved[self._last_row[last]]
+        self.buffer_size, self.pos, self.full = new, len(order), False
 
     # ------------------------------------------------------------------ pending segments (one per env)
     def reset_pending(self, n_envs: int | None = None) -> None:
@@ -403,3 +434,61 @@ class ManagerSegmentBuffer:
             window(self.segment_actions),
             mask,
         )
+
+
+#: the per-row arrays of :class:`ManagerSegmentBuffer` (first dimension: the ring's rows)
+_ROW_ARRAYS = (
+    "observations",
+    "next_observations",
+    "goals",
+    "rewards",
+    "dones",
+    "timeouts",
+    "segment_observations",
+    "segment_actions",
+    "segment_lengths",
+    "segment_rewards",
+    "next_row",
+    "row_serials",
+    "next_serials",
+)
+
+
+def _chronological_rows(pos: int, full: bool, size: int) -> np.ndarray:
+    """Indices of a ring's stored rows, oldest first."""
+    return np.r_[pos:size, 0:pos] if full else np.arange(pos)
+
+
+def grow_replay_buffer(buffer: ReplayBuffer, buffer_size: int) -> bool:
+    """Enlarge an SB3 replay buffer in place to ``buffer_size`` transitions (over all envs), keeping every stored one.
+
+    SB3 sizes a buffer once, from the model's ``buffer_size``; a checkpoint keeps that size. A run resumed with a larger
+    budget (``sb3-hier train`` caps the buffer at the run's steps) would overwrite its oldest transitions once the
+    old ring is full, where the same run done in one go keeps them. The rows are reordered oldest first.
+
+    :param buffer: an SB3 ``ReplayBuffer`` (Box or Dict observations).
+    :param buffer_size: the new capacity, counted as SB3 counts ``buffer_size`` (divided by ``n_envs`` per env).
+    :return: False (buffer unchanged) when it cannot grow: ``optimize_memory_usage`` stores each next observation in
+        the following row, which a reorder would break; True otherwise (also when no growth was needed).
+    """
+    per_env = max(int(buffer_size) // buffer.n_envs, 1)
+    if per_env <= buffer.buffer_size:
+        return True
+    if getattr(buffer, "optimize_memory_usage", False):
+        return False
+    order = _chronological_rows(buffer.pos, buffer.full, buffer.buffer_size)
+
+    def grown(old: Any) -> Any:
+        if old is None:
+            return None
+        if isinstance(old, dict):
+            return {key: grown(value) for key, value in old.items()}
+        new = np.zeros((per_env, *old.shape[1:]), dtype=old.dtype)
+        new[: len(order)] = old[order]
+        return new
+
+    for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
+        if hasattr(buffer, name):
+            setattr(buffer, name, grown(getattr(buffer, name)))
+    buffer.buffer_size, buffer.pos, buffer.full = per_env, len(order), False
+    return True

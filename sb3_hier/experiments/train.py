@@ -15,6 +15,7 @@ import platform
 import shlex
 import sys
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +28,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
+from sb3_hier.common.buffers import grow_replay_buffer
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.common.extras import require
 from sb3_hier.experiments import config as cfg
@@ -217,6 +219,67 @@ def save_checkpoint(model: BaseAlgorithm, out: Path) -> None:
     (ckpt / "state.json").write_text(json.dumps({"num_timesteps": int(model.num_timesteps)}))
 
 
+#: settings a resumed run may change: the buffers grow to the new budget (:func:`grow_resumed_buffers`)
+RESUMABLE_CHANGES = ("buffer_size", "manager_buffer_size")
+
+
+def check_resumed_settings(previous: Mapping[str, Any], resolved: Mapping[str, Any], out: Path) -> None:
+    """Refuse to resume a run with other settings than those its checkpoint was trained with.
+
+    The checkpoint's model keeps its own hyperparameters (SB3's ``load``), so a changed ``--hparam``, config file or
+    ``--env-kwargs`` would silently not apply while ``config.yml`` claimed it did.
+
+    :param previous: the run folder's ``config.yml`` (the settings of the segment that wrote the checkpoint).
+    :param resolved: the settings this call resolved, in the same form.
+    :param out: the run folder (for the message).
+    :raises ConfigError: naming every setting that differs, with both values.
+    """
+    changed = []
+    for section in ("policy", "n_envs", "env_kwargs", "hyperparams"):
+        old, new = previous.get(section), resolved.get(section)
+        if section == "hyperparams":
+            old = {k: v for k, v in (old or {}).items() if k not in RESUMABLE_CHANGES}
+            new = {k: v for k, v in (new or {}).items() if k not in RESUMABLE_CHANGES}
+            keys = sorted(set(old) | set(new))
+            unset = "(unset)"
+            changed += [f"{k}: {old.get(k, unset)!r} -> {new.get(k, unset)!r}" for k in keys if old.get(k) != new.get(k)]
+        elif old is not None and old != new:
+            changed.append(f"{section}: {old!r} -> {new!r}")
+    if changed:
+        raise cfg.ConfigError(
+            f"--resume: {out} was trained with other settings, which its checkpoint keeps: {'; '.join(changed)}. "
+            "Pass the settings it was started with (its config.yml), train into a new --out, or --no-resume to start over."
+        )
+
+
+def grow_resumed_buffers(model: BaseAlgorithm, model_kwargs: Mapping[str, Any]) -> None:
+    """Enlarge a resumed model's replay buffers to this call's ``buffer_size`` / ``manager_buffer_size``.
+
+    ``train`` caps the buffers at the run's steps; the checkpoint keeps the capacity of the call that started the
+    run, so a run resumed with more steps would overwrite its oldest transitions where one uninterrupted run keeps
+    them. Buffers never shrink.
+
+    :param model: the loaded model with its loaded buffers.
+    :param model_kwargs: this call's resolved algorithm arguments.
+    """
+    wanted = int(model_kwargs.get("buffer_size", 0))
+    buffer = getattr(model, "replay_buffer", None)
+    if buffer is not None and wanted > buffer.buffer_size * buffer.n_envs:
+        if grow_replay_buffer(buffer, wanted):
+            model.buffer_size = wanted  # type: ignore[attr-defined]
+        else:
+            warnings.warn(
+                f"buffer_size={wanted}: a replay buffer with optimize_memory_usage keeps its checkpoint's size "
+                f"{buffer.buffer_size * buffer.n_envs}, so the oldest transitions are overwritten past it",
+                stacklevel=2,
+            )
+    manager = getattr(model, "manager_buffer", None)
+    wanted_manager = int(model_kwargs.get("manager_buffer_size", 0))
+    if manager is not None and wanted_manager > manager.buffer_size:
+        manager.grow(wanted_manager)
+        model.manager_buffer_size = wanted_manager  # type: ignore[attr-defined]
+
+
 def _jsonable(value: Any) -> Any:
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
@@ -316,7 +379,8 @@ def train(
     :param checkpoint: write ``checkpoint/`` (model + buffers) after each evaluation.
     :param resume: continue from ``out/checkpoint`` when present; skip when the run is already finished.
     :param cap_buffers: cap ``buffer_size``/``manager_buffer_size`` at ``timesteps`` (the ring never wraps either
-        way, so learning is identical; it only avoids allocating and checkpointing unused rows).
+        way, so learning is identical; it only avoids allocating and checkpointing unused rows). A run resumed with
+        more steps grows its checkpoint's buffers to the new cap (:func:`grow_resumed_buffers`).
     :param progress_bar: show SB3's progress bar.
     :param verbose: SB3 verbosity.
     :param threads: torch threads (None: leave torch's setting).
@@ -326,7 +390,8 @@ def train(
     :param on_evaluation: called with each evaluation row (may raise to stop the run, e.g. Optuna pruning).
     :param command: command line to record (default: ``sys.argv``).
     :return: a :class:`TrainResult`.
-    :raises ConfigError: on an unknown algorithm, env id or hyperparameter.
+    :raises ConfigError: on an unknown algorithm, env id or hyperparameter, or a resume with other settings than the
+        checkpoint's (:func:`check_resumed_settings`).
     """
     import torch as th
 
@@ -368,7 +433,6 @@ def train(
         previous = json.loads((out / RUN_FILE).read_text()) if (out / RUN_FILE).is_file() else {}
         segment = int(previous.get("segments", 1))
     prefix = "" if segment == 0 else f"resume{segment}_"
-    vec = _make_vec_env(env, run["n_envs"], run["env_kwargs"], run["monitor_kwargs"], prefix, out, vec_env)
 
     resolved = {
         "algo": algo,
@@ -383,6 +447,9 @@ def train(
         "hyperparams": _jsonable(model_kwargs),
         "eval": {"freq": eval_freq, "episodes": eval_episodes, "seed": eval_seed},
     }
+    if resuming and (out / CONFIG_FILE).is_file():
+        check_resumed_settings(yaml.safe_load((out / CONFIG_FILE).read_text()), resolved, out)
+    vec = _make_vec_env(env, run["n_envs"], run["env_kwargs"], run["monitor_kwargs"], prefix, out, vec_env)
     (out / CONFIG_FILE).write_text(yaml.safe_dump(resolved, sort_keys=False))
     cmd = command if command is not None else shlex.join([Path(sys.argv[0]).name, *sys.argv[1:]])
     with open(out / COMMAND_FILE, "a") as f:
@@ -404,6 +471,7 @@ def train(
     if resuming:
         model = cls.load(ckpt / MODEL_FILE, env=vec, device=device, tensorboard_log=tb, verbose=verbose)
         model.load_replay_buffer(ckpt / "replay_buffer.pkl")  # type: ignore[attr-defined]
+        grow_resumed_buffers(model, model_kwargs)
         vec.seed(seed + 7919 * segment)  # fresh, reproducible episodes after the restart
         rows = [r for r in read_evaluations(out / EVAL_FILE) if r["timesteps"] <= model.num_timesteps]
     else:
