@@ -13,6 +13,7 @@ import pytest
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
@@ -205,7 +206,7 @@ def test_batched_predict_on_a_vec_env_matches_single_predictions():
 
 
 def test_subproc_vec_env_with_two_envs():
-    venv = SubprocVecEnv([lambda: ToyGoalEnv(), lambda: ToyGoalEnv(horizon=4)], start_method="fork")
+    venv = SubprocVecEnv([lambda: Monitor(ToyGoalEnv()), lambda: Monitor(ToyGoalEnv(horizon=4))], start_method="fork")
     try:
         model = HierarchicalDDPG("MultiInputPolicy", venv, goal_range=0.5, **TINY).learn(60)
         assert model.num_timesteps == 60 and model.manager_buffer.size() > 0
