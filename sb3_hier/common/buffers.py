@@ -141,11 +141,8 @@ class ManagerSegmentBuffer:
         moved = np.full(self.buffer_size, -1, dtype=np.int64)
         moved[order] = np.arange(len(order))
         for name in _ROW_ARRAYS:
-            old = getattr(self, name)
             fill = -1 if name in ("next_row", "row_serials", "next_serials") else 0
-            grown = np.full((new, *old.shape[1:]), fill, dtype=old.dtype)
-            grown[: len(order)] = old[order]
-            setattr(self, name, grown)
+            setattr(self, name, _grown_rows(getattr(self, name), order, new, fill))
         linked = self.next_row >= 0
         self.next_row[linked] = moved[self.next_row[linked]]
         last = self._last_row >= 0
@@ -459,6 +456,18 @@ def _chronological_rows(pos: int, full: bool, size: int) -> np.ndarray:
     return np.r_[pos:size, 0:pos] if full else np.arange(pos)
 
 
+def _grown_rows(old: Any, order: np.ndarray, size: int, fill: int = 0) -> Any:
+    """``old``'s rows ``order`` (oldest first) at the top of a ``size``-row array padded with ``fill``; dicts (SB3's
+    Dict observations) entry by entry, None stays None."""
+    if old is None:
+        return None
+    if isinstance(old, dict):
+        return {key: _grown_rows(value, order, size, fill) for key, value in old.items()}
+    grown = np.full((size, *old.shape[1:]), fill, dtype=old.dtype)
+    grown[: len(order)] = old[order]
+    return grown
+
+
 def grow_replay_buffer(buffer: ReplayBuffer, buffer_size: int) -> bool:
     """Enlarge an SB3 replay buffer in place to ``buffer_size`` transitions (over all envs), keeping every stored one.
 
@@ -477,18 +486,8 @@ def grow_replay_buffer(buffer: ReplayBuffer, buffer_size: int) -> bool:
     if getattr(buffer, "optimize_memory_usage", False):
         return False
     order = _chronological_rows(buffer.pos, buffer.full, buffer.buffer_size)
-
-    def grown(old: Any) -> Any:
-        if old is None:
-            return None
-        if isinstance(old, dict):
-            return {key: grown(value) for key, value in old.items()}
-        new = np.zeros((per_env, *old.shape[1:]), dtype=old.dtype)
-        new[: len(order)] = old[order]
-        return new
-
     for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
         if hasattr(buffer, name):
-            setattr(buffer, name, grown(getattr(buffer, name)))
+            setattr(buffer, name, _grown_rows(getattr(buffer, name), order, per_env))
     buffer.buffer_size, buffer.pos, buffer.full = per_env, len(order), False
     return True
