@@ -396,6 +396,27 @@ def test_registered_maze_ids():
         ant.close()
 
 
+def test_dense_mazes_run_to_their_time_limit_and_sparse_ones_end_at_the_goal():
+    """With exp(-distance) paid at every step, ending the episode at the goal would make hovering beside it worth more."""
+    pytest.importorskip("gymnasium_robotics")
+    from sb3_hier.envs.robotics import make_robotics_env
+
+    def ends_at_goal(env: gym.Env) -> bool:
+        try:
+            env.reset(seed=0)
+            goal = env.unwrapped.goal
+            return bool(env.unwrapped.compute_terminated(goal, goal, {}))
+        finally:
+            env.close()
+
+    assert ends_at_goal(gym.make("sb3_hier/PointMaze_Medium-v3"))
+    assert not ends_at_goal(gym.make("sb3_hier/PointMaze_MediumDense-v3"))
+    assert not ends_at_goal(gym.make("sb3_hier/PointMaze_UMaze-v3", reward_type="dense"))
+    assert ends_at_goal(gym.make("sb3_hier/PointMaze_UMazeDense-v3", continuing_task=False))  # the user's choice wins
+    with pytest.raises(TypeError, match="continuing_task='no'"):
+        make_robotics_env("PointMaze_UMaze-v3", continuing_task="no")
+
+
 def test_readme_dict_example_runs(tmp_path, monkeypatch):
     pytest.importorskip("gymnasium_robotics")
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)

@@ -6,7 +6,8 @@
   ``sb3_hier/PointUMazeSparse-v0`` … HIRO's U-maze with the same point mass (:mod:`sb3_hier.envs.maze`).
 * ``sb3_hier/Panda{Reach,Lift,PickPlace,Stack}-v0`` … robosuite Panda tasks (robosuite is imported lazily, on make).
 * ``sb3_hier/PointMaze_{UMaze,UMazeDense,Medium,MediumDense}-v3`` and ``sb3_hier/AntMaze_UMaze-v5`` …
-  gymnasium-robotics' mazes (Dict observations) with ``continuing_task=False`` and ``info["is_success"]``
+  gymnasium-robotics' mazes (Dict observations) with ``info["is_success"]``; the sparse ones end at the goal
+  (``continuing_task=False``), the dense ones run to their time limit
   (:mod:`sb3_hier.envs.robotics`; gymnasium-robotics is imported lazily, on make).
 """
 

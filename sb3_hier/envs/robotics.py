@@ -1,8 +1,11 @@
 """gymnasium-robotics mazes for sb3_hier: registered ids, made lazily, with SB3's ``is_success`` info key.
 
 ``sb3_hier/PointMaze_UMaze-v3``, ``…UMazeDense-v3``, ``…Medium-v3``, ``…MediumDense-v3`` and
-``sb3_hier/AntMaze_UMaze-v5`` are gymnasium-robotics' envs of the same name made with ``continuing_task=False`` (an
-episode ends when the goal is reached) and wrapped in :class:`SuccessInfo`. Their observations are Dicts
+``sb3_hier/AntMaze_UMaze-v5`` are gymnasium-robotics' envs of the same name wrapped in :class:`SuccessInfo`. The sparse
+ones are made with ``continuing_task=False`` (an episode ends when the goal is reached); the ``Dense`` ones keep
+gymnasium-robotics' default ``continuing_task=True`` (the episode runs to its time limit), because their reward
+exp(−distance) is positive at every step: ending the episode at the goal would make reaching it worth less than
+hovering just outside the 0.45 success radius (see :func:`make_robotics_env`). Their observations are Dicts
 (``achieved_goal``, ``desired_goal``, ``observation``), which ``HierarchicalSAC("MultiInputPolicy", env, ...)`` takes
 as they are. gymnasium-robotics (and MuJoCo) are imported only when one is made: ``pip install "sb3-hier[mazes]"``.
 """
@@ -50,13 +53,18 @@ class SuccessInfo(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def make_robotics_env(robotics_id: str, continuing_task: bool = False, **kwargs: Any) -> gym.Env:
+def make_robotics_env(robotics_id: str, continuing_task: bool | None = None, **kwargs: Any) -> gym.Env:
     """Make a gymnasium-robotics env (importing the package now) and wrap it in :class:`SuccessInfo`.
 
-    The env keeps gymnasium-robotics' own time limit (e.g. 300 steps in the PointMaze U-maze, 700 in AntMaze).
+    The env keeps gymnasium-robotics' own time limit (e.g. 300 steps in the PointMaze U-maze, 600 in the Medium maze,
+    700 in AntMaze). Success counts at any step of an episode (:func:`~sb3_hier.common.evaluation.evaluate_success`).
 
     :param robotics_id: its gymnasium-robotics id, e.g. ``"PointMaze_UMaze-v3"``.
-    :param continuing_task: gymnasium-robotics' flag; ``False`` ends the episode (``terminated``) at the goal.
+    :param continuing_task: gymnasium-robotics' flag; ``False`` ends the episode (``terminated``) at the goal. ``None``
+        (default) picks it from the reward: ``False`` for the sparse reward (1 at the goal, 0 elsewhere: ending there
+        loses nothing), ``True`` for the dense reward exp(−distance). That reward is ≈ 0.6 per step just outside the
+        success radius, so with termination at the goal a discounted return prefers hovering next to the goal for the
+        rest of the episode (≈ 0.6 / (1 − γ)) over reaching it (one reward, then nothing).
     :param kwargs: further kwargs of the gymnasium-robotics env (``render_mode``, ``reward_type``, ``maze_map`` …).
     """
     try:
@@ -66,4 +74,9 @@ def make_robotics_env(robotics_id: str, continuing_task: bool = False, **kwargs:
             f"{robotics_id} needs gymnasium-robotics: pip install 'gymnasium-robotics>=1.4,<1.5' (or sb3-hier[mazes])"
         ) from e
     gym.register_envs(robotics)
+    if continuing_task is None:
+        reward_type = kwargs.get("reward_type", gym.spec(robotics_id).kwargs.get("reward_type", "sparse"))
+        continuing_task = reward_type == "dense"
+    elif not isinstance(continuing_task, bool):
+        raise TypeError(f"continuing_task={continuing_task!r}: must be True, False or None (None: from the reward type)")
     return SuccessInfo(gym.make(robotics_id, continuing_task=continuing_task, **kwargs))
