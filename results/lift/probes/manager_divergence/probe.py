@@ -3,8 +3,15 @@
 Loads the 70k checkpoint of /work/runs/lift4/hsac_eef02_0 (model + both buffers), freezes the worker, and trains the
 manager only for N updates per variant, printing critic loss and mean Q(s, pi(s)) every 500 updates.
 """
-import copy, sys, time, json
-import numpy as np, torch as th
+
+import copy
+import json
+import sys
+import time
+
+import numpy as np
+import torch as th
+
 from sb3_hier import HierarchicalSAC
 
 CK = "/work/runs/lift4/hsac_eef02_0/checkpoint"
@@ -12,13 +19,20 @@ N = int(sys.argv[1]) if len(sys.argv) > 1 else 4000
 th.set_num_threads(1)
 base = HierarchicalSAC.load(f"{CK}/model.zip", device="cpu")
 base.load_replay_buffer(f"{CK}/replay_buffer.pkl")
-print("manager rows", base.manager_buffer.size(), "reward max", float(base.manager_buffer.rewards[: base.manager_buffer.size()].max()), flush=True)
+print(
+    "manager rows",
+    base.manager_buffer.size(),
+    "reward max",
+    float(base.manager_buffer.rewards[: base.manager_buffer.size()].max()),
+    flush=True,
+)
 fresh_state = None
 out = {}
 for init in ("ckpt", "fresh"):
     for lr, tau in ((1e-3, 0.05), (3e-4, 0.005)):
         m = copy.deepcopy(base)
-        np.random.seed(0); th.manual_seed(0)
+        np.random.seed(0)
+        th.manual_seed(0)
         mgr = m.policy.manager
         if init == "fresh":
             for mod in mgr.modules():
@@ -42,6 +56,11 @@ for init in ("ckpt", "fresh"):
                     a, _ = mgr.actor.action_log_prob(data.observations)
                     q = th.cat(mgr.critic(data.observations, a), dim=1).min(dim=1).values.mean().item()
                 rows.append((i, float(logs["critic_loss"]), q, float(logs["ent_coef"])))
-                print(key, i, f"critic_loss {rows[-1][1]:.3g} Q {q:.3g} alpha {rows[-1][3]:.3g} {time.time()-t0:.0f}s", flush=True)
+                print(
+                    key,
+                    i,
+                    f"critic_loss {rows[-1][1]:.3g} Q {q:.3g} alpha {rows[-1][3]:.3g} {time.time() - t0:.0f}s",
+                    flush=True,
+                )
         out[key] = rows
 json.dump(out, open("/work/runs/probe_div/probe.json", "w"))
