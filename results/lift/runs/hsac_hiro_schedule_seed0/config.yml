@@ -1,7 +1,7 @@
 algo: hsac
 env: sb3_hier/PandaLift-v0
 seed: 0
-timesteps: 80000
+timesteps: 110000
 n_envs: 1
 env_kwargs:
   controller: OSC_POSITION
@@ -19,7 +19,7 @@ hyperparams:
   manager_period: 10
   learning_rate: 0.001
   batch_size: 256
-  buffer_size: 80000
+  buffer_size: 110000
   ent_coef: auto_0.01
   manager_learning_rate: 0.001
   manager_gradient_steps: -1
@@ -27,7 +27,7 @@ hyperparams:
   manager_target_entropy: 0.0
   worker_bootstraps_through_termination: true
   manager_batch_size: 128
-  manager_buffer_size: 80000
+  manager_buffer_size: 110000
   gamma: 0.98
   manager_gamma: 0.95
   tau: 0.05
