@@ -68,6 +68,22 @@ def test_table1_config_restores_the_seed_settings():
     assert model.goal_range.tolist() == [3.0, 3.0]
 
 
+def test_lift_config_keeps_the_manager_schedule_that_learned_lift():
+    """Lift/Stack: HIRO's schedule (3 of 3 seeds learned Lift, benchmarks.md §3h); Reach and the mazes keep the fast one."""
+    from sb3_hier.experiments.config import load_config, resolve
+
+    schedule = {
+        env_id: resolve("hsac", load_config("hsac", env_id))[0]["manager_gradient_steps"]
+        for env_id in ("sb3_hier/PandaLift-v0", "sb3_hier/PandaStack-v0", "sb3_hier/PandaReach-v0", "sb3_hier/PointUMaze-v0")
+    }
+    assert schedule == {
+        "sb3_hier/PandaLift-v0": -1,
+        "sb3_hier/PandaStack-v0": -1,
+        "sb3_hier/PandaReach-v0": 1,
+        "sb3_hier/PointUMaze-v0": 1,
+    }
+
+
 def test_worker_transitions_carry_the_intrinsic_reward_and_goal_transition(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", _dense_env(), **{**tiny_kwargs, "learning_starts": 1000})
     model.learn(120)

@@ -84,9 +84,9 @@ sb3_hier/PandaLift-v0: &lift
   manager_tau: 0.05
   manager_sliding_windows: true
   manager_ent_coef_max: 0.1           # α ran away unbounded (0.02 -> 2.2 in 20k steps; docs/benchmarks.md §3f)
-  manager_gradient_steps: -1          # HIRO's schedule, one manager update per manager transition: stable on 3 of 3
-                                      # seeds to 110k (Q ~ 5-10) and 1.8x cheaper; the per-env-step schedule's one
-                                      # run diverged at 66k (Q ~ 14 000; docs/benchmarks.md §3h)
+  manager_gradient_steps: -1          # HIRO's schedule, one manager update per manager transition (10x fewer than
+                                      # per env step): 3 of 3 seeds learned Lift, Q ~ 5-10 to 110k; the per-env-step
+                                      # schedule's one run diverged at 66k (Q ~ 14 000; docs/benchmarks.md §3h)
   worker_env_reward_weight: 1.0       # the worker is also paid Lift's reward: goals alone never taught it to grasp
   # sub-goals: hand displacement only, ±0.2 m per c = 10 steps (cube dims: the manager's goals collapsed to the box's
   # corners and drove the hand away; benchmarks.md §3g)
