@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import inspect
+import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -180,12 +181,21 @@ def check_keys(algo: str, hyperparams: Mapping[str, Any], source: str) -> None:
             raise ConfigError(f"{source}: unknown hyperparameter {key!r} for --algo {algo}; valid: {_listing(valid)}")
 
 
+# YAML / JSON spellings of the three constants: ``--env-kwarg continuing_task=true`` must not arrive as the string "true"
+_CONSTANT_SPELLINGS = {"true": True, "false": False, "null": None, "none": None}
+
+
 def parse_value(text: str) -> Any:
-    """A ``--hparam`` value: a Python literal (``1e-4``, ``[64, 64]``, ``None``, ``'auto'``) or else the bare string."""
+    """A ``--hparam`` / ``--env-kwarg`` value: a Python literal (``1e-4``, ``[64, 64]``, ``None``, ``'auto'``), else JSON
+    (``true``, ``[true, null]``), else a constant in any case (``TRUE``, ``Null``), else the bare string."""
     try:
         return ast.literal_eval(text)
     except (ValueError, SyntaxError):
-        return text
+        pass
+    try:  # JSON containers with JSON constants: '{"continuing_task": true}', '[true, null]'
+        return json.loads(text)
+    except ValueError:
+        return _CONSTANT_SPELLINGS.get(text.lower(), text)
 
 
 def parse_key_values(items: Iterable[str] | None, flag: str, example: str = "") -> dict[str, Any]:
