@@ -1,0 +1,138 @@
+"""Why does a trained HierarchicalSAC's deterministic policy stall on a gymnasium-robotics PointMaze? Probe both levels.
+
+For each seeded deterministic evaluation episode (both levels' means, as ``predict(deterministic=True)``):
+
+* at every manager decision, the manager's critic min(Q1, Q2)(s, g) over a 41 × 41 grid of sub-goals covering the goal
+  box, against Q at the manager's mean sub-goal: if the critic's spread over goals is small and its argmax points away
+  from the env's goal, the critic (not the actor's fit to it) is what stops the deterministic policy;
+* at the state where the episode ends, the deterministic worker's displacement in one manager period c for sub-goals
+  of two sizes in eight directions, and the displacement of full force from the same state: what the worker can
+  actually deliver against what the goal box asks for.
+
+Output: one JSON object per episode on stdout and, with ``--out``, all of them in a JSON file::
+
+    OMP_NUM_THREADS=1 python benchmarks/maze_probe.py results/maze/pointmaze_medium_dense/runs/hsac_0.zip \\
+        --env sb3_hier/PointMaze_MediumDense-v3 --env-kwargs '{"continuing_task": true}' --seeds 10003 10002 \\
+        --out results/maze/pointmaze_medium_dense/probe_hsac_0.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+
+import sb3_hier  # noqa: F401  (registers the sb3_hier/ ids)
+from sb3_hier import HierarchicalSAC
+
+
+def _min_q(policy: Any, flat: th.Tensor, scaled_goals: th.Tensor) -> np.ndarray:
+    q1, q2 = policy.manager.critic(flat.expand(len(scaled_goals), -1), scaled_goals)
+    return th.min(q1, q2).squeeze(-1).numpy()
+
+
+def _restore(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.ndarray]:
+    base = env.unwrapped
+    base.point_env.set_state(qpos, qvel)  # type: ignore[attr-defined]
+    return base._get_obs(base.point_env._get_obs()[0])  # type: ignore[attr-defined]
+
+
+def _worker_rollout(policy: Any, env: gym.Env, obs: dict[str, np.ndarray], goal: np.ndarray, c: int) -> np.ndarray:
+    """Displacement of the goal dims after c deterministic worker steps towards the fixed target obs + goal."""
+    start = obs["achieved_goal"].copy()
+    target = start + goal
+    for _ in range(c):
+        flat = th.as_tensor(policy.flat_observation.flatten(obs)[None], dtype=th.float32)
+        relative = th.as_tensor((target - obs["achieved_goal"])[None], dtype=th.float32)  # g' = s + g − s'
+        with th.no_grad():
+            action = policy.worker_action(flat, relative, deterministic=True).numpy()[0]
+        obs = env.step(action)[0]
+    return obs["achieved_goal"] - start
+
+
+def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: int = 41) -> dict[str, Any]:
+    policy = model.policy
+    c = policy.manager_period
+    axis = np.linspace(-1.0, 1.0, grid_points, dtype=np.float32)
+    grid = th.as_tensor(np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2))
+    obs, _ = env.reset(seed=seed)
+    state, start, decisions, success = None, np.array([True]), [], False
+    for t in range(env.spec.max_episode_steps or 1000):  # type: ignore[union-attr]
+        if t % c == 0:
+            flat = th.as_tensor(policy.flat_observation.flatten(obs)[None], dtype=th.float32)
+            with th.no_grad():
+                mean = policy.manager._predict(flat, deterministic=True)
+                q_grid = _min_q(policy, flat, grid)
+                q_mean = float(_min_q(policy, flat, mean)[0])
+            to_goal = obs["desired_goal"] - obs["achieved_goal"]
+            best = grid[int(q_grid.argmax())].numpy() * policy.goal_range
+            cos_to_goal = float(best @ to_goal / (np.linalg.norm(best) * np.linalg.norm(to_goal) + 1e-8))
+            decisions.append({
+                "t": t,
+                "distance_to_goal": round(float(np.linalg.norm(to_goal)), 3),
+                "q_at_mean": round(q_mean, 2),
+                "q_grid_max": round(float(q_grid.max()), 2),
+                "q_grid_spread": round(float(q_grid.max() - q_grid.min()), 2),
+                "mean_subgoal": (mean.numpy()[0] * policy.goal_range).round(2).tolist(),
+                "argmax_subgoal": best.round(2).tolist(),
+                # cosine of the critic's preferred sub-goal with the straight line to the goal (walls may make < 0 right)
+                "argmax_cos_to_goal": round(cos_to_goal, 2),
+            })  # fmt: skip
+        action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.array([False])
+        obs, _, terminated, truncated, info = env.step(action)
+        success = success or bool(info.get("success", False))
+        if terminated or truncated:
+            break
+    # the worker at the final state: what it delivers in c steps, and what full force delivers
+    data = env.unwrapped.point_env.data  # type: ignore[attr-defined]
+    qpos, qvel = data.qpos.copy(), data.qvel.copy()
+    end = {"position": obs["achieved_goal"].round(2).tolist(), "velocity": obs["observation"][2:4].round(2).tolist()}
+    worker = []
+    for size in (0.4, 0.8):
+        for angle in np.arange(8) * np.pi / 4:
+            goal = (size * np.array([np.cos(angle), np.sin(angle)])).astype(np.float32)
+            moved = _worker_rollout(policy, env, _restore(env, qpos, qvel), goal, c)
+            worker.append({"subgoal": goal.round(2).tolist(), "moved": moved.round(3).tolist(),
+                           "left": round(float(np.linalg.norm(goal - moved)), 3)})  # fmt: skip
+    full_force = []
+    for direction in ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)):
+        obs = _restore(env, qpos, qvel)
+        start_pos = obs["achieved_goal"].copy()
+        for _ in range(c):
+            obs = env.step(np.array(direction, dtype=np.float32))[0]
+        full_force.append({"action": list(direction), "moved": (obs["achieved_goal"] - start_pos).round(3).tolist()})
+    return {"seed": seed, "success": success, "steps": t + 1, "goal_range": policy.goal_range.round(3).tolist(),
+            "manager_period": c, "decisions": decisions, "end": end, "worker_at_end": worker,
+            "full_force_at_end": full_force}  # fmt: skip
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("model", help="HierarchicalSAC zip trained on a gymnasium-robotics PointMaze")
+    parser.add_argument("--env", default="sb3_hier/PointMaze_MediumDense-v3")
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON kwargs of gym.make")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[10_000, 10_001, 10_002, 10_003])
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    th.set_num_threads(1)
+    model = HierarchicalSAC.load(args.model, device="cpu")
+    env = gym.make(args.env, **args.env_kwargs)
+    results = []
+    for seed in args.seeds:
+        result = probe_episode(model, env, seed)
+        print(json.dumps(result), flush=True)
+        results.append(result)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps({"model": args.model, "env": args.env, "env_kwargs": args.env_kwargs,
+                                        "episodes": results}, indent=1))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
