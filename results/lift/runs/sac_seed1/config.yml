@@ -1,7 +1,7 @@
 algo: sac
 env: sb3_hier/PandaLift-v0
 seed: 1
-timesteps: 40000
+timesteps: 120000
 n_envs: 1
 env_kwargs:
   controller: OSC_POSITION
@@ -14,7 +14,7 @@ overrides: {}
 hyperparams:
   learning_rate: 0.001
   batch_size: 256
-  buffer_size: 40000
+  buffer_size: 120000
   ent_coef: auto
   gamma: 0.98
   tau: 0.05
