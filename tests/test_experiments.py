@@ -162,16 +162,16 @@ def test_config_errors_list_the_valid_choices(tmp_path):
         cfg.config_file("sac", tmp_path / "missing.yml")
 
 
-
 def test_env_kwargs_take_yaml_and_json_constants_as_well_as_python_literals() -> None:
     # `--env-kwarg continuing_task=true` used to reach the env as the string "true" (and be refused there)
     got = cfg.parse_key_values(
-        ["continuing_task=true", "a=False", "b=null", "c=NONE", "d=[true, null]", "e={\"x\": false}", "f=auto", "g=3"],
+        ["continuing_task=true", "a=False", "b=null", "c=NONE", "d=[true, null]", 'e={"x": false}', "f=auto", "g=3"],
         "--env-kwarg",
     )
     assert got == {"continuing_task": True, "a": False, "b": None, "c": None, "d": [True, None], "e": {"x": False},
                    "f": "auto", "g": 3}  # fmt: skip
     assert got["continuing_task"] is True and got["g"] == 3 and isinstance(got["g"], int)
+
 
 def test_cli_reports_config_errors(capsys, tmp_path):
     for argv, expected in [
