@@ -86,7 +86,9 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
     th.set_num_threads(1)
     out = Path(args["out"]) / "runs"
     out.mkdir(parents=True, exist_ok=True)
-    log, ckpt = out / f"{name}_{seed}.jsonl", out / f"{name}_{seed}"
+    log = out / f"{name}_{seed}.jsonl"
+    # not Path.with_suffix: a variant named "range0.3" would lose ".3_<seed>" and its seeds would share one checkpoint
+    model_zip, buffer_pkl = out / f"{name}_{seed}.zip", out / f"{name}_{seed}.pkl"
     rows = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
     if rows and rows[-1]["timesteps"] >= args["timesteps"]:
         return rows
@@ -99,10 +101,10 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
     env_kwargs = args.get("env_kwargs") or {}
     eval_env = gym.make(args["env"], **env_kwargs)
     classes = {"hsac": HierarchicalSAC, "hddpg": HierarchicalDDPG, "sac": SAC, "ddpg": DDPG}
-    if rows and ckpt.with_suffix(".zip").exists() and ckpt.with_suffix(".pkl").exists():
+    if rows and model_zip.exists() and buffer_pkl.exists():
         env = make_model(algo, args["env"], seed, kwargs, common, env_kwargs).env
-        model = classes[algo].load(ckpt.with_suffix(".zip"), env=env)
-        model.load_replay_buffer(ckpt.with_suffix(".pkl"))
+        model = classes[algo].load(model_zip, env=env)
+        model.load_replay_buffer(buffer_pkl)
         rows = [r for r in rows if r["timesteps"] <= model.num_timesteps]
     else:  # fresh (a finished run asked for more steps starts again: its buffer was not kept)
         model, rows = make_model(algo, args["env"], seed, kwargs, common, env_kwargs), []
@@ -124,11 +126,11 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
         row["train_success"] = round(sum(model.ep_success_buffer) / max(len(model.ep_success_buffer), 1), 3)
         print(json.dumps(row), flush=True)
         rows.append(row)
-        model.save(ckpt.with_suffix(".zip"))
-        model.save_replay_buffer(ckpt.with_suffix(".pkl"))
+        model.save(model_zip)
+        model.save_replay_buffer(buffer_pkl)
         with open(log, "a") as f:
             f.write(json.dumps(row) + "\n")
-    ckpt.with_suffix(".pkl").unlink(missing_ok=True)  # the model zip stays; the buffer is only for resuming
+    buffer_pkl.unlink(missing_ok=True)  # the model zip stays; the buffer is only for resuming
     return rows
 
 
