@@ -46,6 +46,16 @@ def parse_variant(text: str) -> tuple[str, str, dict[str, Any]]:
     return name, algo, json.loads(kwargs or "{}")
 
 
+def run_paths(out: Path, name: str, seed: int) -> tuple[Path, Path, Path]:
+    """The evaluation log, model zip and replay-buffer pickle of one run (variant ``name``, ``seed``) under ``out``.
+
+    Built by appending, not with ``Path.with_suffix``: a variant named ``range0.3`` would lose ``.3_<seed>`` and all
+    its seeds would share one checkpoint.
+    """
+    stem = f"{name}_{seed}"
+    return out / f"{stem}.jsonl", out / f"{stem}.zip", out / f"{stem}.pkl"
+
+
 def make_model(
     algo: str, env_id: str, seed: int, kwargs: dict[str, Any], common: dict[str, Any], env_kwargs: dict[str, Any] | None = None
 ) -> Any:
@@ -86,9 +96,7 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
     th.set_num_threads(1)
     out = Path(args["out"]) / "runs"
     out.mkdir(parents=True, exist_ok=True)
-    log = out / f"{name}_{seed}.jsonl"
-    # not Path.with_suffix: a variant named "range0.3" would lose ".3_<seed>" and its seeds would share one checkpoint
-    model_zip, buffer_pkl = out / f"{name}_{seed}.zip", out / f"{name}_{seed}.pkl"
+    log, model_zip, buffer_pkl = run_paths(out, name, seed)
     rows = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
     if rows and rows[-1]["timesteps"] >= args["timesteps"]:
         return rows

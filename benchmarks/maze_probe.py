@@ -29,6 +29,7 @@ import torch as th
 
 import sb3_hier  # noqa: F401  (registers the sb3_hier/ ids)
 from sb3_hier import HierarchicalSAC
+from sb3_hier.common.goals import goal_transition
 
 
 def _min_q(policy: Any, flat: th.Tensor, scaled_goals: th.Tensor) -> np.ndarray:
@@ -45,13 +46,15 @@ def _restore(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.n
 def _worker_rollout(policy: Any, env: gym.Env, obs: dict[str, np.ndarray], goal: np.ndarray, c: int) -> np.ndarray:
     """Displacement of the goal dims after c deterministic worker steps towards the fixed target obs + goal."""
     start = obs["achieved_goal"].copy()
-    target = start + goal
+    dims = np.arange(len(goal))  # achieved_goal holds exactly the goal dims
     for _ in range(c):
         flat = th.as_tensor(policy.flat_observation.flatten(obs)[None], dtype=th.float32)
-        relative = th.as_tensor((target - obs["achieved_goal"])[None], dtype=th.float32)  # g' = s + g − s'
         with th.no_grad():
-            action = policy.worker_action(flat, relative, deterministic=True).numpy()[0]
-        obs = env.step(action)[0]
+            action = policy.worker_action(flat, th.as_tensor(goal[None], dtype=th.float32), deterministic=True).numpy()[0]
+        next_obs = env.step(action)[0]
+        # g' = s + g − s', the library's own goal transition (what the worker sees between manager decisions)
+        goal = goal_transition(obs["achieved_goal"][None], goal[None], next_obs["achieved_goal"][None], dims)[0]
+        obs = next_obs
     return obs["achieved_goal"] - start
 
 

@@ -83,6 +83,14 @@ def _maze_benchmark():
     return module
 
 
+def test_maze_benchmark_gives_every_seed_of_a_dotted_variant_its_own_checkpoint(tmp_path):
+    # Path.with_suffix turned "range0.3_0" and "range0.3_1" into the same "range0.zip"
+    bench = _maze_benchmark()
+    paths = [bench.run_paths(tmp_path, "hsac-range0.3", seed) for seed in (0, 1)]
+    assert [p.name for p in paths[0]] == ["hsac-range0.3_0.jsonl", "hsac-range0.3_0.zip", "hsac-range0.3_0.pkl"]
+    assert len({p for run in paths for p in run}) == 6
+
+
 def test_maze_benchmark_statistics():
     bench = _maze_benchmark()
     mean, half = bench.ci95([0.0, 0.5, 1.0])
