@@ -80,6 +80,7 @@ sb3_hier/PandaLift-v0: &lift
   manager_tau: 0.05
   manager_sliding_windows: true
   manager_ent_coef_max: 0.1           # α ran away unbounded (0.02 -> 2.2 in 20k steps; docs/benchmarks.md §3f)
+  manager_gradient_steps: -1          # HIRO's schedule, as hsac's Lift entry: the per-env-step one diverged there (§3h)
   worker_env_reward_weight: 1.0       # the worker is also paid Lift's reward: goals alone never taught it to grasp
   # sub-goals: hand displacement only, ±0.2 m per c = 10 steps (cube dims: the manager's goals collapsed to the box's
   # corners and drove the hand away; benchmarks.md §3g)
