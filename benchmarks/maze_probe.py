@@ -7,7 +7,10 @@ For each seeded deterministic evaluation episode (both levels' means, as ``predi
   from the env's goal, the critic (not the actor's fit to it) is what stops the deterministic policy;
 * at the state where the episode ends, the deterministic worker's displacement in one manager period c for sub-goals
   of two sizes in eight directions, and the displacement of full force from the same state: what the worker can
-  actually deliver against what the goal box asks for.
+  actually deliver against what the goal box asks for;
+* how many steps the episode ended at rest (the ball's position unchanged), and what the worker delivers there for
+  the manager's own mean sub-goal: a deterministic fixed point is a state whose sub-goal the worker cannot move
+  towards (e.g. into a wall), so the same state, and the same sub-goal, come back at every decision.
 
 Output: one JSON object per episode on stdout and, with ``--out``, all of them in a JSON file::
 
@@ -65,6 +68,7 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
     grid = th.as_tensor(np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2))
     obs, _ = env.reset(seed=seed)
     state, start, decisions, success = None, np.array([True]), [], False
+    positions = [obs["achieved_goal"].copy()]
     for t in range(env.spec.max_episode_steps or 1000):  # type: ignore[union-attr]
         if t % c == 0:
             flat = th.as_tensor(policy.flat_observation.flatten(obs)[None], dtype=th.float32)
@@ -90,6 +94,7 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
         start = np.array([False])
         obs, _, terminated, truncated, info = env.step(action)
         success = success or bool(info.get("success", False))
+        positions.append(obs["achieved_goal"].copy())
         if terminated or truncated:
             break
     # the worker at the final state: what it delivers in c steps, and what full force delivers
@@ -103,6 +108,20 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
             moved = _worker_rollout(policy, env, _restore(env, qpos, qvel), goal, c)
             worker.append({"subgoal": goal.round(2).tolist(), "moved": moved.round(3).tolist(),
                            "left": round(float(np.linalg.norm(goal - moved)), 3)})  # fmt: skip
+    # the fixed point: steps at the end during which the ball did not move, and the worker's c-step move from the end
+    # state for the manager's mean sub-goal there (a sub-goal the worker cannot move towards keeps the state, and so
+    # the deterministic sub-goal, unchanged)
+    moved_per_step = np.linalg.norm(np.diff(np.asarray(positions), axis=0), axis=1)
+    moving = np.flatnonzero(moved_per_step > 1e-4)
+    rest_steps = len(moved_per_step) - (int(moving[-1]) + 1 if moving.size else 0)
+    end_obs = _restore(env, qpos, qvel)
+    with th.no_grad():
+        end_flat = th.as_tensor(policy.flat_observation.flatten(end_obs)[None], dtype=th.float32)
+        end_goal = (policy.manager._predict(end_flat, deterministic=True).numpy()[0] * policy.goal_range).astype(np.float32)
+    end_move = _worker_rollout(policy, env, end_obs, end_goal, c)
+    end["rest_steps"] = rest_steps
+    end["mean_subgoal"] = end_goal.round(2).tolist()
+    end["worker_move_for_mean_subgoal"] = end_move.round(3).tolist()
     full_force = []
     for direction in ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)):
         obs = _restore(env, qpos, qvel)

@@ -179,6 +179,50 @@ def test_learn_save_load_predict_round_trip(algo, tmp_path):
     assert np.isfinite(mean)
 
 
+@pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
+def test_worker_hidden_dims_take_dict_key_names_and_hide_every_copy_of_the_position(algo, tmp_path):
+    # ToyGoalEnv's flat layout: achieved_goal 0-1, desired_goal 2-3, observation 4-6 = [t, 100 + x, 200 + y]
+    env = ToyGoalEnv(horizon=200)
+    model = algo(
+        "MultiInputPolicy",
+        env,
+        goal_range=0.5,
+        hide_goal_dims_from_worker=True,
+        worker_hidden_dims=["desired_goal", 6, 5],
+        **TINY,
+    )
+    assert model.worker_hidden_dims == [2, 3, 5, 6]
+    np.testing.assert_array_equal(model.policy.hidden_from_worker, [0, 1, 2, 3, 5, 6])
+    model.learn(60)
+    stored = model.replay_buffer.observations[:60, 0]
+    assert np.all(stored[:, [0, 1, 2, 3, 5, 6]] == 0.0) and np.all(model.replay_buffer.next_observations[:60, 0, 5:7] == 0.0)
+    assert np.any(stored[:, 4] != 0.0) and np.any(stored[:, 7:] != 0.0)  # t and the sub-goal stay visible
+    # acting: moving the whole scene (position, its copies and the env's goal) leaves the worker's action unchanged
+    obs = np.array([[0.5, 0.5, 1.5, -2.0, 3.0, 100.5, 200.5], [-9.0, 4.0, 7.0, 7.0, 3.0, 91.0, 204.0]], dtype=np.float32)
+    goal = th.tensor([[0.2, -0.1], [0.2, -0.1]])
+    actions = model.policy.worker_action(th.as_tensor(obs), goal, deterministic=True)
+    th.testing.assert_close(actions[0], actions[1])
+    model.save(tmp_path / "model")
+    loaded = algo.load(tmp_path / "model", env=env)
+    assert loaded.worker_hidden_dims == [2, 3, 5, 6]
+    np.testing.assert_array_equal(loaded.policy.hidden_from_worker, [0, 1, 2, 3, 5, 6])
+    th.testing.assert_close(loaded.policy.worker_action(th.as_tensor(obs), goal, deterministic=True), actions)
+
+
+def test_worker_hidden_dims_errors_name_the_argument():
+    env = ToyGoalEnv()
+    with pytest.raises(ValueError, match=r"worker_hidden_dims: 'nope' is not an entry.*desired_goal"):
+        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims=["nope"])
+    with pytest.raises(ValueError, match=r"worker_hidden_dims: index 7 is outside.*0\.\.6"):
+        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims=[7])
+    with pytest.raises(TypeError, match=r"worker_hidden_dims: 1.5 is neither"):
+        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims=[1.5])
+    with pytest.raises(TypeError, match=r"worker_hidden_dims='desired_goal': expected a list"):
+        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims="desired_goal")
+    with pytest.raises(ValueError, match=r"policy_kwargs\['worker_hidden_dims'\] is set by the algorithm"):
+        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, policy_kwargs=dict(worker_hidden_dims=[2]))
+
+
 def test_predict_state_holds_the_achieved_goal():
     env = ToyGoalEnv()
     model = HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, **TINY)

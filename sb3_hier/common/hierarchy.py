@@ -57,7 +57,12 @@ from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_
 from sb3_hier.common.relabel import relabel_goals
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, sac_update
-from sb3_hier.common.validation import check_hierarchy_arguments, check_policy_alias, check_spaces
+from sb3_hier.common.validation import (
+    check_hierarchy_arguments,
+    check_policy_alias,
+    check_spaces,
+    resolve_worker_hidden_dims,
+)
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
 
@@ -158,6 +163,12 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param hide_goal_dims_from_worker: zero the goal dims' absolute values in the worker's input (HIRO's
         ``ZERO_OBS``): the worker sees only where to go relative to itself, so what it learns transfers across the
         state space.
+    :param worker_hidden_dims: further observation dims zeroed in the worker's input (default ``None``: none), as flat
+        indices or, on a Dict space, key names standing for a whole entry (``FlatObservation(space).describe()``
+        shows the layout). Where the goal dims are not the only copy of the absolute position, ``ZERO_OBS`` needs
+        this too: a gymnasium-robotics PointMaze repeats the ball's position in ``observation[0:2]`` and shows the
+        env's goal in ``desired_goal``, e.g. ``worker_hidden_dims=["desired_goal", 4, 5]`` with
+        ``hide_goal_dims_from_worker=True`` leaves the worker the ball's velocity and its relative sub-goal.
     :param overlap_updates_with_env: run each round of gradient steps while the vec env computes the next step
         (``step_async`` → updates → ``step_wait``) instead of after it. The action of that step is then chosen by
         the networks from before the round (one update stale); the number and content of updates are unchanged.
@@ -231,6 +242,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         worker_bootstraps_through_termination: bool = True,
         replan_on_subgoal_reached: bool = False,
         hide_goal_dims_from_worker: bool = False,
+        worker_hidden_dims: list[int] | list[int | str] | None = None,
         random_subgoal_steps: int = 0,
         overlap_updates_with_env: bool = False,
         fused_updates: bool | str = False,
@@ -299,6 +311,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.worker_bootstraps_through_termination = worker_bootstraps_through_termination
         self.replan_on_subgoal_reached = replan_on_subgoal_reached
         self.hide_goal_dims_from_worker = hide_goal_dims_from_worker
+        self.worker_hidden_dims: list[int] | list[int | str] | None = worker_hidden_dims
         self.random_subgoal_steps = random_subgoal_steps
         self.overlap_updates_with_env = overlap_updates_with_env
         self.fused_updates = fused_updates
@@ -330,6 +343,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
                 print(f"goal_range='auto': warm-up extended from learning_starts={self.learning_starts} to {needed} steps")
             self.learning_starts = max(self.learning_starts, needed)
         self.goal_range = goal_range
+        self.worker_hidden_dims = resolve_worker_hidden_dims(self.worker_hidden_dims, flat)
         for name in (
             "goal_dims",
             "goal_range",
@@ -337,6 +351,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "manager_ent_coef",
             "ent_coef",
             "hide_goal_dims",
+            "worker_hidden_dims",
             "manager_target_entropy",
             "manager_ent_coef_max",
         ):
@@ -355,6 +370,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "manager_ent_coef_max": self.manager_ent_coef_max,
             "manager_target_entropy": self.manager_target_entropy,
             "hide_goal_dims": self.hide_goal_dims_from_worker,
+            "worker_hidden_dims": getattr(self, "worker_hidden_dims", None),  # absent from models saved before it existed
             "replan_tolerance": self._replan_tolerance(),
         }
 
@@ -722,8 +738,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
         :param actions: recorded scaled actions, ``(N, act_dim)``.
         """
-        # the worker is scored on the input it acts on (goal dims hidden when hide_goal_dims_from_worker)
-        return self._worker_log_likelihood(self.policy.hide_goal_dims_t(worker_obs), actions)
+        # the worker is scored on the input it acts on (with the dims hidden from it zeroed)
+        return self._worker_log_likelihood(self.policy.hide_from_worker_t(worker_obs), actions)
 
     def _worker_log_likelihood(self, worker_input: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """log π_w(a | input) on the worker's own input; subclasses may compute it faster.

@@ -82,6 +82,8 @@ class HierarchicalPolicy(BasePolicy):
     :param manager_ent_coef_learning_rate: learning rate of the manager's learned α (``None``: the manager's).
     :param manager_ent_coef_max: upper bound of the manager's learned α (``None``: unbounded).
     :param hide_goal_dims: zero the goal dims' absolute values in the worker's input (HIRO's ``ZERO_OBS``).
+    :param worker_hidden_dims: further observation indices (into the flat observation) zeroed in the worker's input,
+        e.g. every copy of the absolute position and the env's own goal on a gymnasium-robotics maze.
     :param replan_tolerance: the manager also acts when the worker is within this distance of its sub-goal
         (``None``: only every ``manager_period`` steps and at episode start).
     :param fused_optimizers: use torch's fused Adam kernel (same update rule as SB3's default Adam, one kernel for all
@@ -96,6 +98,7 @@ class HierarchicalPolicy(BasePolicy):
     manager_ent_coef: EntropyCoefficient
     worker_ent_coef: EntropyCoefficient | None
     goal_dims_t: th.Tensor
+    hidden_from_worker_t: th.Tensor
     goal_range_t: th.Tensor
 
     def __init__(
@@ -118,6 +121,7 @@ class HierarchicalPolicy(BasePolicy):
         manager_ent_coef_learning_rate: float | None = None,
         manager_ent_coef_max: float | None = None,
         hide_goal_dims: bool = False,
+        worker_hidden_dims: np.ndarray | list[int] | None = None,
         replan_tolerance: float | None = None,
         fused_optimizers: bool = True,
     ) -> None:
@@ -141,6 +145,10 @@ class HierarchicalPolicy(BasePolicy):
         self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
         self.manager_ent_coef_max = manager_ent_coef_max
         self.hide_goal_dims = bool(hide_goal_dims)
+        self.worker_hidden_dims = np.asarray([] if worker_hidden_dims is None else worker_hidden_dims, dtype=np.int64)
+        hidden = np.union1d(self.worker_hidden_dims, self.goal_dims if self.hide_goal_dims else [])
+        #: the observation indices the worker's input has zeroed (``hide_goal_dims`` and ``worker_hidden_dims``)
+        self.hidden_from_worker = hidden.astype(np.int64)
         self.replan_tolerance = None if replan_tolerance is None else float(replan_tolerance)
         self.fused_optimizers = fused_optimizers
         self._training_mode: bool | None = None
@@ -169,6 +177,7 @@ class HierarchicalPolicy(BasePolicy):
         # Torch copies of the goal configuration for the training path (moved with .to(device))
         self.register_buffer("goal_dims_t", th.as_tensor(self.goal_dims), persistent=False)
         self.register_buffer("goal_range_t", th.as_tensor(self.goal_range), persistent=False)
+        self.register_buffer("hidden_from_worker_t", th.as_tensor(self.hidden_from_worker), persistent=False)
 
     def set_goal_range(self, goal_range: np.ndarray) -> None:
         """Change the goal box's half-widths in place (``goal_range="auto"`` sets them after the warm-up).
@@ -223,6 +232,7 @@ class HierarchicalPolicy(BasePolicy):
             manager_ent_coef_learning_rate=self.manager_ent_coef_learning_rate,
             manager_ent_coef_max=self.manager_ent_coef_max,
             hide_goal_dims=self.hide_goal_dims,
+            worker_hidden_dims=self.worker_hidden_dims,
             replan_tolerance=self.replan_tolerance,
             fused_optimizers=self.fused_optimizers,
         )
@@ -254,28 +264,29 @@ class HierarchicalPolicy(BasePolicy):
         :param goal: relative goals, ``(batch, goal_dim)``.
         :param deterministic: act deterministically.
         """
-        return self.worker._predict(self.hide_goal_dims_t(th.cat([obs, goal], dim=-1)), deterministic=deterministic)
+        return self.worker._predict(self.hide_from_worker_t(th.cat([obs, goal], dim=-1)), deterministic=deterministic)
 
-    def hide_goal_dims_t(self, worker_obs: th.Tensor) -> th.Tensor:
-        """The worker's input with the goal dims' absolute values zeroed when ``hide_goal_dims`` (else unchanged).
+    def hide_from_worker_t(self, worker_obs: th.Tensor) -> th.Tensor:
+        """The worker's input with the hidden observation dims zeroed (``hide_goal_dims``: the goal dims' absolute
+        values; ``worker_hidden_dims``: any others); unchanged when nothing is hidden.
 
         :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
         """
-        if not self.hide_goal_dims:
+        if len(self.hidden_from_worker) == 0:
             return worker_obs
         worker_obs = worker_obs.clone()
-        worker_obs[:, self.goal_dims_t] = 0.0
+        worker_obs[:, self.hidden_from_worker_t] = 0.0
         return worker_obs
 
     def worker_input_np(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """What the worker sees, as stored in its replay buffer: ``obs ⊕ goal`` (goal dims zeroed if hidden).
+        """What the worker sees, as stored in its replay buffer: ``obs ⊕ goal`` with the hidden dims zeroed.
 
         :param obs: env observations, ``(n, obs_dim)``.
         :param goal: relative goals, ``(n, goal_dim)``.
         """
         worker_obs = np.concatenate([obs, goal], axis=1)
-        if self.hide_goal_dims:
-            worker_obs[:, self.goal_dims] = 0.0
+        if len(self.hidden_from_worker):
+            worker_obs[:, self.hidden_from_worker] = 0.0
         return worker_obs
 
     def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:

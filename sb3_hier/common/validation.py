@@ -232,3 +232,33 @@ def check_hierarchy_arguments(model: Any) -> None:
     ):
         check_bool(name, getattr(model, name))
     check_bool_or_auto("fused_updates", model.fused_updates)
+
+
+def resolve_worker_hidden_dims(value: Any, flat: Any) -> list[int] | None:
+    """``worker_hidden_dims`` as sorted flat observation indices (``None`` stays ``None``).
+
+    :param value: ``None`` or a list of flat indices and, on a Dict space, key names (a whole entry).
+    :param flat: the :class:`~sb3_hier.common.spaces.FlatObservation` of the env's observation space.
+    :return: the sorted, unique indices, or ``None``.
+    """
+    if value is None:
+        return None
+    if isinstance(value, (str, int, np.integer)) or not hasattr(value, "__iter__"):
+        raise TypeError(f"worker_hidden_dims={value!r}: expected a list of observation indices or Dict key names")
+    indices: set[int] = set()
+    for item in value:
+        if isinstance(item, str):
+            if not flat.is_dict or item not in flat.layout:
+                keys = f"the Dict keys are {flat.keys}" if flat.is_dict else "a Box observation has no keys"
+                raise ValueError(f"worker_hidden_dims: {item!r} is not an entry of the observation space ({keys})")
+            indices.update(int(i) for i in flat.key_indices(item))
+        elif isinstance(item, (int, np.integer)) and not isinstance(item, (bool, np.bool_)):
+            if not 0 <= int(item) < flat.dim:
+                raise ValueError(
+                    f"worker_hidden_dims: index {int(item)} is outside the flat observation's 0..{flat.dim - 1}"
+                    + (f" ({flat.describe()})" if flat.is_dict else "")
+                )
+            indices.add(int(item))
+        else:
+            raise TypeError(f"worker_hidden_dims: {item!r} is neither an observation index (int) nor a Dict key name")
+    return sorted(indices)
