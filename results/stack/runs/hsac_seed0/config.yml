@@ -1,7 +1,7 @@
 algo: hsac
 env: sb3_hier/PandaStack-v0
 seed: 0
-timesteps: 30000
+timesteps: 80000
 n_envs: 1
 env_kwargs:
   controller: OSC_POSITION
@@ -16,15 +16,15 @@ hyperparams:
   manager_period: 10
   learning_rate: 0.001
   batch_size: 256
-  buffer_size: 30000
+  buffer_size: 80000
   ent_coef: auto_0.01
   manager_learning_rate: 0.001
-  manager_gradient_steps: 1
+  manager_gradient_steps: -1
   manager_ent_coef_learning_rate: 0.003
   manager_target_entropy: 0.0
   worker_bootstraps_through_termination: true
   manager_batch_size: 128
-  manager_buffer_size: 30000
+  manager_buffer_size: 80000
   gamma: 0.98
   manager_gamma: 0.95
   tau: 0.05
@@ -38,6 +38,6 @@ hyperparams:
   manager_ent_coef_max: 0.1
   worker_env_reward_weight: 1.0
 eval:
-  freq: 5000
+  freq: 10000
   episodes: 10
   seed: 10000

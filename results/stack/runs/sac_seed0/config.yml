@@ -1,7 +1,7 @@
 algo: sac
 env: sb3_hier/PandaStack-v0
 seed: 0
-timesteps: 30000
+timesteps: 80000
 n_envs: 1
 env_kwargs:
   controller: OSC_POSITION
@@ -12,7 +12,7 @@ overrides: {}
 hyperparams:
   learning_rate: 0.001
   batch_size: 256
-  buffer_size: 30000
+  buffer_size: 80000
   ent_coef: auto
   gamma: 0.98
   tau: 0.05
@@ -22,6 +22,6 @@ hyperparams:
     - 256
     - 256
 eval:
-  freq: 5000
+  freq: 10000
   episodes: 10
   seed: 10000
