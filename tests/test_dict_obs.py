@@ -202,6 +202,11 @@ def test_worker_hidden_dims_take_dict_key_names_and_hide_every_copy_of_the_posit
     goal = th.tensor([[0.2, -0.1], [0.2, -0.1]])
     actions = model.policy.worker_action(th.as_tensor(obs), goal, deterministic=True)
     th.testing.assert_close(actions[0], actions[1])
+    # relabeling scores candidate goals on the same hidden input (obs ⊕ goal rows differing only in hidden dims)
+    worker_obs = th.as_tensor(np.concatenate([obs, goal.numpy()], axis=1))
+    act = th.tensor([[0.1, -0.2], [0.1, -0.2]])
+    log_likelihood = model._relabel_log_likelihood(worker_obs, act)
+    th.testing.assert_close(log_likelihood[0], log_likelihood[1])
     model.save(tmp_path / "model")
     loaded = algo.load(tmp_path / "model", env=env)
     assert loaded.worker_hidden_dims == [2, 3, 5, 6]
