@@ -278,11 +278,17 @@ class ManagerSegmentBuffer:
 
         :param batch_size: number of transitions.
         """
+        return self.get(self.sample_rows(batch_size))
+
+    def sample_rows(self, batch_size: int) -> np.ndarray:
+        """The rows :meth:`sample` draws: ``batch_size`` uniform indices (with replacement) from numpy's global generator.
+
+        :param batch_size: number of rows.
+        """
         upper = self.size()
         if upper == 0:
             raise RuntimeError("cannot sample from an empty manager buffer")
-        inds = np.random.randint(0, upper, size=batch_size)
-        return self.get(inds)
+        return np.random.randint(0, upper, size=batch_size)
 
     def get(self, inds: np.ndarray) -> ManagerSamples:
         """The transitions at rows ``inds`` as tensors.
@@ -350,13 +356,18 @@ class ManagerSegmentBuffer:
         :param batch_size: number of transitions.
         :param goal_dims: goal dims into the observation.
         """
-        upper = self.size()
-        if upper == 0:
-            raise RuntimeError("cannot sample from an empty manager buffer")
-        rows = np.random.randint(0, upper, size=batch_size)
-        offsets = np.random.randint(0, self.segment_lengths[rows])
-        offsets = np.where(self.row_serials[rows] >= 0, offsets, 0)
+        rows, offsets = self.sample_window_starts(batch_size)
         return self.get_windows(rows, offsets, goal_dims)
+
+    def sample_window_starts(self, batch_size: int) -> tuple[np.ndarray, np.ndarray]:
+        """The rows and offsets :meth:`sample_windows` draws.
+
+        :param batch_size: number of windows.
+        :return: rows and offsets, ``(batch_size,)`` each.
+        """
+        rows = self.sample_rows(batch_size)
+        offsets = np.random.randint(0, self.segment_lengths[rows])
+        return rows, np.where(self.row_serials[rows] >= 0, offsets, 0)
 
     def get_windows(self, rows: np.ndarray, offsets: np.ndarray, goal_dims: np.ndarray) -> ManagerSamples:
         """The manager transitions of the windows that start ``offsets`` steps into the segments at ``rows``.

@@ -40,7 +40,7 @@ from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_lear
 from stable_baselines3.common.vec_env import VecEnv
 from torch import nn
 
-from sb3_hier.common.buffers import ManagerSegmentBuffer
+from sb3_hier.common.buffers import ManagerSamples, ManagerSegmentBuffer
 from sb3_hier.common.clock import manager_decision_due
 from sb3_hier.common.fused_sac import fused_levels, fused_sac_update
 from sb3_hier.common.goals import (
@@ -54,7 +54,7 @@ from sb3_hier.common.goals import (
 from sb3_hier.common.hindsight import append_hindsight_rows, hindsight_row_count
 from sb3_hier.common.overlap import CoreSharing, EnvAnswered, OverlappedTrainingVecEnv
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState, worker_observation_space
-from sb3_hier.common.relabel import relabel_goals
+from sb3_hier.common.relabel import RelabelCache, relabel_goals
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, mean_logs, sac_update
 from sb3_hier.common.validation import (
@@ -149,6 +149,11 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param relabel_samples: Gaussian candidates around the achieved change (8 in HIRO: 10 candidates in all).
     :param relabel_threshold: relabel only when the stored goal's mean per-step log-likelihood of the recorded
         actions is below this (the seed's variant); ``None`` always takes the argmax, as HIRO.
+    :param relabel_max_age: reuse a sampled manager transition's relabeled goal while it was chosen at most this many
+        worker gradient steps ago (:class:`~sb3_hier.common.relabel.RelabelCache`), instead of relabeling every
+        sampled transition under the current worker (default ``None``: always afresh, as HIRO). Relabeling is most of
+        the hierarchy's cost per step when the manager trains every env step (docs/benchmarks.md §2e); the argmax over
+        a few candidates changes slowly with the worker. ``train/manager_relabel_cache_hits`` logs the reused fraction.
     :param subgoal_tolerance: distance under which a sub-goal counts as reached (``rollout/subgoal_reached`` and
         ``replan_on_subgoal_reached``; default: 10% of ‖goal_range‖).
     :param worker_bootstraps_through_termination: the worker's TD target ignores the env's ``terminated`` (default,
@@ -238,6 +243,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         relabel: bool = True,
         relabel_samples: int = 8,
         relabel_threshold: float | None = None,
+        relabel_max_age: int | None = None,
         subgoal_tolerance: float | None = None,
         worker_bootstraps_through_termination: bool = True,
         replan_on_subgoal_reached: bool = False,
@@ -307,6 +313,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.relabel = relabel
         self.relabel_samples = relabel_samples
         self.relabel_threshold = relabel_threshold
+        self.relabel_max_age = relabel_max_age
         self.subgoal_tolerance = subgoal_tolerance
         self.worker_bootstraps_through_termination = worker_bootstraps_through_termination
         self.replan_on_subgoal_reached = replan_on_subgoal_reached
@@ -437,6 +444,8 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._subgoal_reached_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._subgoal_remaining_buffer: deque[float] = deque(maxlen=self._stats_window_size)
         self._relabel_rate_buffer: deque[float] = deque(maxlen=self._stats_window_size)
+        max_age = getattr(self, "relabel_max_age", None)  # absent from models saved before it existed
+        self._relabel_cache = RelabelCache(max_age) if self.relabel and max_age is not None else None
         self._reset_training_goals()
 
     def _sac_levels(self) -> dict[str, nn.Module]:
@@ -702,35 +711,73 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     def _manager_gradient_step(self) -> dict[str, th.Tensor]:
         """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
+        buffer = self.manager_buffer
         if self.manager_sliding_windows:
-            data = self.manager_buffer.sample_windows(self.manager_batch_size, self._goal_dims_np)
+            rows, offsets = buffer.sample_window_starts(self.manager_batch_size)
+            data = buffer.get_windows(rows, offsets, self._goal_dims_np)
         else:
-            data = self.manager_buffer.sample(self.manager_batch_size)  # the plain algorithm's batch and random draws
+            rows = buffer.sample_rows(self.manager_batch_size)  # the plain algorithm's batch and random draws
+            offsets = np.zeros_like(rows)
+            data = buffer.get(rows)
         goals = data.goals
         logs: dict[str, th.Tensor] = {}
         if self.relabel:
-            dims = self.policy.goal_dims_t
-            result = relabel_goals(
-                data.goals,
-                data.observations[:, dims],
-                data.next_observations[:, dims],
-                data.segment_observations,
-                data.segment_actions,
-                data.segment_mask,
-                dims,
-                self.policy.goal_range_t,
-                self._relabel_log_likelihood,
-                n_samples=self.relabel_samples,
-                threshold=self.relabel_threshold,
-            )
-            goals = result.goals
-            logs["relabel_rate"] = result.relabeled.float().mean()
+            goals = self._relabeled_goals(data, rows, offsets, logs)
+            logs["relabel_rate"] = (goals != data.goals).any(dim=1).float().mean()
         # The manager's SAC acts in [-1, 1]; goals are stored in goal units
         batch = TransitionBatch(
             data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones, data.rewards
         )
         logs.update(self._sac_step("manager", self.policy.manager_ent_coef, batch, self.manager_gamma, self.manager_tau))
         return logs
+
+    def _relabeled_goals(
+        self, data: ManagerSamples, rows: np.ndarray, offsets: np.ndarray, logs: dict[str, th.Tensor]
+    ) -> th.Tensor:
+        """The off-policy correction's goal for every sampled transition: from the cache where a recent worker chose
+        it (``relabel_max_age``), by relabeling under the current worker otherwise.
+
+        :param data: the sampled manager transitions.
+        :param rows: their buffer rows.
+        :param offsets: their window offsets (0 without sliding windows).
+        :param logs: gets ``relabel_cache_hits`` when the cache is on.
+        """
+        cache = self._relabel_cache
+        if cache is None:
+            return self._relabel(data, slice(None))
+        buffer = self.manager_buffer
+        serials = buffer.row_serials[rows]
+        shape = (buffer.buffer_size, buffer.segment_length, buffer.goal_dim)
+        fresh, cached = cache.lookup(rows, offsets, serials, self._n_updates, shape)
+        goals = th.as_tensor(cached, device=self.device)
+        stale = np.flatnonzero(~fresh)
+        if len(stale) > 0:
+            chosen = self._relabel(data, th.as_tensor(stale, device=self.device))
+            goals[th.as_tensor(stale, device=self.device)] = chosen
+            cache.store(rows[stale], offsets[stale], serials[stale], chosen.cpu().numpy(), self._n_updates)
+        logs["relabel_cache_hits"] = th.as_tensor(float(fresh.mean()))
+        return goals
+
+    def _relabel(self, data: ManagerSamples, select: slice | th.Tensor) -> th.Tensor:
+        """HIRO's argmax goal (:func:`~sb3_hier.common.relabel.relabel_goals`) for the transitions ``select`` of ``data``.
+
+        :param data: the sampled manager transitions.
+        :param select: which of them (a slice or an index tensor).
+        """
+        dims = self.policy.goal_dims_t
+        return relabel_goals(
+            data.goals[select],
+            data.observations[select][:, dims],
+            data.next_observations[select][:, dims],
+            data.segment_observations[select],
+            data.segment_actions[select],
+            data.segment_mask[select],
+            dims,
+            self.policy.goal_range_t,
+            self._relabel_log_likelihood,
+            n_samples=self.relabel_samples,
+            threshold=self.relabel_threshold,
+        ).goals
 
     def _relabel_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """The current worker's log π_w(a | s ⊕ g) that the off-policy correction maximises.
@@ -828,6 +875,7 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
             "_subgoal_reached_buffer",
             "_subgoal_remaining_buffer",
             "_relabel_rate_buffer",
+            "_relabel_cache",
             "_pending_training",
             "_fused_levels",
             "_core_sharing",

@@ -216,6 +216,12 @@ def check_hierarchy_arguments(model: Any) -> None:
     model.worker_hindsight_fraction = check_fraction("worker_hindsight_fraction", model.worker_hindsight_fraction)
     if model.relabel_threshold is not None:
         model.relabel_threshold = check_float("relabel_threshold", model.relabel_threshold)
+    if model.relabel_max_age is not None:
+        model.relabel_max_age = check_int(
+            "relabel_max_age", model.relabel_max_age, minimum=0, meaning="worker gradient steps; None: relabel afresh"
+        )
+        if not model.relabel:
+            raise ValueError(f"relabel_max_age={model.relabel_max_age} reuses relabeled goals, but relabel=False: drop one")
     if model.subgoal_tolerance is not None:
         model.subgoal_tolerance = check_float("subgoal_tolerance", model.subgoal_tolerance, minimum=0.0, strict=True)
     if model.manager_ent_coef_learning_rate is not None:
