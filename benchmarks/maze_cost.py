@@ -5,6 +5,10 @@ process: robust to other jobs on the machine, unlike wall time). Each model firs
 ``--repeats`` × ``--steps`` more steps are timed; the median per step is printed with the ratio to SB3 SAC::
 
     OMP_NUM_THREADS=1 python benchmarks/maze_cost.py --env sb3_hier/PointMass-v0 --net-arch 256 256
+
+``--buffer-steps N`` times the steps once N warm-up steps fill the buffers (the relabeling cache's hit rate falls as
+the manager buffer grows), after a further ``relabel_max_age`` + 300 training steps bring the cache to its steady
+state; ``hsac-relabel-cache`` is the defaults with ``relabel_max_age=--relabel-max-age``.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ def main() -> None:
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--buffer-steps", type=int, default=200, help="warm-up (learning_starts) before training")
+    parser.add_argument("--relabel-max-age", type=int, default=1000)
     args = parser.parse_args()
 
     import torch as th
@@ -32,18 +38,20 @@ def main() -> None:
     th.set_num_threads(1)
 
     def common() -> dict:  # a fresh dict each time: SB3 adds its own keys to policy_kwargs in place
-        return {"learning_starts": 200, "seed": 0, "policy_kwargs": {"net_arch": list(args.net_arch)}}
+        return {"learning_starts": args.buffer_steps, "seed": 0, "policy_kwargs": {"net_arch": list(args.net_arch)}}
 
     table1 = {"manager_gradient_steps": -1, "manager_learning_rate": 1e-4}
     makers = {
         "sac": lambda: SAC("MlpPolicy", args.env, **common()),
         "hsac-table1-schedule": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), **table1),
         "hsac": lambda: HierarchicalSAC("MlpPolicy", args.env, **common()),
+        "hsac-relabel-cache": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), relabel_max_age=args.relabel_max_age),
     }
+    settle = 100 if args.buffer_steps == 200 else args.relabel_max_age + 300  # 100: the original 300-step run
     result = {}
     for name, make in makers.items():
         model = make()
-        model.learn(300)
+        model.learn(args.buffer_steps + settle)
         times = []
         for _ in range(args.repeats):
             start = time.process_time()
@@ -52,7 +60,8 @@ def main() -> None:
         result[name] = statistics.median(times)
     base = result["sac"]
     per_step = {k: round(v, 2) for k, v in result.items()}
-    print(json.dumps({"env": args.env, "net_arch": args.net_arch, "ms_cpu_per_step": per_step}))
+    setting = {"env": args.env, "net_arch": args.net_arch, "buffer_steps": args.buffer_steps}
+    print(json.dumps({**setting, "relabel_max_age": args.relabel_max_age, "ms_cpu_per_step": per_step}))
     for name, ms in result.items():
         print(f"{name:22s} {ms:7.2f} ms CPU / env step   {ms / base:5.2f}x SB3 SAC")
 

@@ -148,7 +148,7 @@ def test_repository_config_names_resolve_outside_a_clone(tmp_path, monkeypatch):
         cfg.config_file("hsac", "elsewhere/hsac.yml")
 
 
-def test_manager_schedule_cost_benchmark_reports_all_three_with_the_sb3_ratio():
+def test_manager_schedule_cost_benchmark_reports_every_schedule_with_the_sb3_ratio():
     import subprocess
     import sys
 
@@ -156,5 +156,5 @@ def test_manager_schedule_cost_benchmark_reports_all_three_with_the_sb3_ratio():
     proc = subprocess.run([*cmd, "--repeats", "1"], capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.splitlines()[0])
-    assert set(result["ms_cpu_per_step"]) == {"sac", "hsac-table1-schedule", "hsac"}
+    assert set(result["ms_cpu_per_step"]) == {"sac", "hsac-table1-schedule", "hsac", "hsac-relabel-cache"}
     assert all(v > 0 for v in result["ms_cpu_per_step"].values()) and "1.00x SB3 SAC" in proc.stdout
