@@ -323,9 +323,9 @@ def test_a_buffer_pickled_before_windows_existed_loads_and_samples_offset_zero()
 def test_the_manager_trains_on_windows_and_the_flag_survives_save_and_load(algo, tiny_kwargs, tmp_path):
     model = algo("MlpPolicy", ENV_ID, manager_sliding_windows=True, **tiny_kwargs)
     calls = []
-    sample_windows = model.manager_buffer.sample_windows
-    model.manager_buffer.sample_windows = lambda *args: calls.append(args) or sample_windows(*args)  # type: ignore[method-assign]
-    model.manager_buffer.sample = None  # type: ignore[assignment]  # the plain sampler must not be used
+    window_starts = model.manager_buffer.sample_window_starts
+    model.manager_buffer.sample_window_starts = lambda *args: calls.append(args) or window_starts(*args)  # type: ignore[method-assign]
+    model.manager_buffer.get = None  # type: ignore[assignment]  # the plain transitions must not be read
     model.learn(300)
     assert model._n_manager_updates > 0 and len(calls) == model._n_manager_updates
     assert calls[0][0] == model.manager_batch_size
@@ -339,7 +339,8 @@ def test_the_manager_trains_on_windows_and_the_flag_survives_save_and_load(algo,
 def test_off_by_default_the_plain_sampler_runs(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
     assert model.manager_sliding_windows is False
-    model.manager_buffer.sample_windows = None  # type: ignore[assignment]
+    model.manager_buffer.sample_window_starts = None  # type: ignore[assignment]
+    model.manager_buffer.get_windows = None  # type: ignore[assignment]
     model.learn(150)
     assert model._n_manager_updates > 0
 
