@@ -749,11 +749,12 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         serials = buffer.row_serials[rows]
         shape = (buffer.buffer_size, buffer.segment_length, buffer.goal_dim)
         fresh, cached = cache.lookup(rows, offsets, serials, self._n_updates, shape)
-        goals = th.as_tensor(cached, device=self.device)
+        goals = th.as_tensor(cached, device=self.device)  # a copy: the fancy index gathered it
         stale = np.flatnonzero(~fresh)
         if len(stale) > 0:
-            chosen = self._relabel(data, th.as_tensor(stale, device=self.device))
-            goals[th.as_tensor(stale, device=self.device)] = chosen
+            stale_t = th.as_tensor(stale, device=self.device)
+            chosen = self._relabel(data, stale_t)
+            goals[stale_t] = chosen
             cache.store(rows[stale], offsets[stale], serials[stale], chosen.cpu().numpy(), self._n_updates)
         logs["relabel_cache_hits"] = th.as_tensor(float(fresh.mean()))
         return goals
