@@ -153,7 +153,9 @@ class HierarchicalOffPolicyAlgorithm(OffPolicyAlgorithm):
         worker gradient steps ago (:class:`~sb3_hier.common.relabel.RelabelCache`), instead of relabeling every
         sampled transition under the current worker (default ``None``: always afresh, as HIRO). Relabeling is most of
         the hierarchy's cost per step when the manager trains every env step (docs/benchmarks.md §2e); the argmax over
-        a few candidates changes slowly with the worker. ``train/manager_relabel_cache_hits`` logs the reused fraction.
+        a few candidates changes slowly with the worker. Measured: the step 2.2× cheaper at 256×256, but the U-maze learned
+        on 4 of 6 seeds (N = 1000) and 3 of 4 (N = 100) against 6 of 6 without it, hence off by default.
+        ``train/manager_relabel_cache_hits`` logs the reused fraction.
     :param subgoal_tolerance: distance under which a sub-goal counts as reached (``rollout/subgoal_reached`` and
         ``replan_on_subgoal_reached``; default: 10% of ‖goal_range‖).
     :param worker_bootstraps_through_termination: the worker's TD target ignores the env's ``terminated`` (default,
