@@ -8,7 +8,8 @@ process: robust to other jobs on the machine, unlike wall time). Each model firs
 
 ``--buffer-steps N`` times the steps once N warm-up steps fill the buffers (the relabeling cache's hit rate falls as
 the manager buffer grows), after a further ``relabel_max_age`` + 300 training steps bring the cache to its steady
-state; ``hsac-relabel-cache`` is the defaults with ``relabel_max_age=--relabel-max-age``.
+state; ``hsac-relabel-cache`` is the defaults with ``relabel_max_age=--relabel-max-age``. ``--manager-batch-sizes 32 16``
+adds one row per size: the defaults with that ``manager_batch_size`` (fewer transitions to relabel per manager update).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--buffer-steps", type=int, default=200, help="warm-up (learning_starts) before training")
     parser.add_argument("--relabel-max-age", type=int, default=1000)
+    parser.add_argument("--manager-batch-sizes", type=int, nargs="*", default=[], help="extra rows: the defaults with these")
     args = parser.parse_args()
 
     import torch as th
@@ -47,6 +49,10 @@ def main() -> None:
         "hsac": lambda: HierarchicalSAC("MlpPolicy", args.env, **common()),
         "hsac-relabel-cache": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), relabel_max_age=args.relabel_max_age),
     }
+    for size in args.manager_batch_sizes:
+        makers[f"hsac-manager-batch-{size}"] = lambda size=size: HierarchicalSAC(
+            "MlpPolicy", args.env, **common(), manager_batch_size=size
+        )
     settle = 100 if args.buffer_steps == 200 else args.relabel_max_age + 300  # 100: the original 300-step run
     result = {}
     for name, make in makers.items():

@@ -153,8 +153,16 @@ def test_manager_schedule_cost_benchmark_reports_every_schedule_with_the_sb3_rat
     import sys
 
     cmd = [sys.executable, str(ROOT / "benchmarks" / "maze_cost.py"), "--env", MAZE, "--net-arch", "8", "--steps", "5"]
-    proc = subprocess.run([*cmd, "--repeats", "1"], capture_output=True, text=True, timeout=300, cwd=ROOT)
+    proc = subprocess.run(
+        [*cmd, "--repeats", "1", "--manager-batch-sizes", "16"], capture_output=True, text=True, timeout=300, cwd=ROOT
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.splitlines()[0])
-    assert set(result["ms_cpu_per_step"]) == {"sac", "hsac-table1-schedule", "hsac", "hsac-relabel-cache"}
+    assert set(result["ms_cpu_per_step"]) == {
+        "sac",
+        "hsac-table1-schedule",
+        "hsac",
+        "hsac-relabel-cache",
+        "hsac-manager-batch-16",
+    }
     assert all(v > 0 for v in result["ms_cpu_per_step"].values()) and "1.00x SB3 SAC" in proc.stdout
