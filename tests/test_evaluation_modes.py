@@ -166,3 +166,43 @@ def test_manager_schedule_cost_benchmark_reports_every_schedule_with_the_sb3_rat
         "hsac-manager-batch-16",
     }
     assert all(v > 0 for v in result["ms_cpu_per_step"].values()) and "1.00x SB3 SAC" in proc.stdout
+
+
+def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_variant():
+    import subprocess
+    import sys
+
+    script = str(ROOT / "benchmarks" / "per_step_regression.py")
+    tiny = [
+        "--env",
+        MAZE,
+        "--net-arch",
+        "8",
+        "--steps",
+        "5",
+        "--repeats",
+        "1",
+        "--rounds",
+        "1",
+        "--settle",
+        "5",
+        "--warmup",
+        "50",
+    ]
+    variants = ["--variant", 'cur=current:{"manager_gradient_steps":-1}', "--variant", "base=baseline:{}"]
+    proc = subprocess.run(
+        [sys.executable, script, "--baseline-tree", str(ROOT), *tiny, *variants], capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(proc.stdout.splitlines()[0])
+    assert set(result["ms_cpu_per_step"]) == {"sac", "cur", "base"} and "1.00x cur" in proc.stdout
+    bad = subprocess.run(
+        [sys.executable, script, "--baseline-tree", str(ROOT), "--variant", "x=elsewhere:{}"], capture_output=True, text=True
+    )
+    assert bad.returncode != 0 and "expected NAME=current" in bad.stderr
+    no_tree = subprocess.run(
+        [sys.executable, script, "--baseline-tree", "/nonexistent", "--variant", "x=current:{}"],
+        capture_output=True,
+        text=True,
+    )
+    assert no_tree.returncode != 0 and "no sb3_hier/__init__.py" in no_tree.stderr
