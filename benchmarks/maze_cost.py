@@ -18,6 +18,26 @@ import argparse
 import json
 import statistics
 import time
+from typing import Any
+
+
+def cpu_ms_per_step(model: Any, warmup_steps: int, steps: int, repeats: int) -> list[float]:
+    """CPU milliseconds of this process per env step of ``model.learn``, ``repeats`` times over ``steps`` steps.
+
+    Shared by this script and ``per_step_regression.py`` (whose child processes import it), so both time alike.
+
+    :param model: an SB3 / sb3_hier off-policy model, not yet trained.
+    :param warmup_steps: steps learned first, untimed (the warm-up and any settling of caches).
+    :param steps: env steps per timed repeat.
+    :param repeats: timed repeats.
+    """
+    model.learn(warmup_steps)
+    times = []
+    for _ in range(repeats):
+        start = time.process_time()
+        model.learn(steps, reset_num_timesteps=False)
+        times.append((time.process_time() - start) / steps * 1e3)
+    return times
 
 
 def main() -> None:
@@ -55,19 +75,24 @@ def main() -> None:
         )
     settle = 100 if args.buffer_steps == 200 else args.relabel_max_age + 300  # 100: the original 300-step run
     result = {}
+    manager_batch_sizes = {}  # what each row's model really used (the test checks the per-size rows)
     for name, make in makers.items():
         model = make()
-        model.learn(args.buffer_steps + settle)
-        times = []
-        for _ in range(args.repeats):
-            start = time.process_time()
-            model.learn(args.steps, reset_num_timesteps=False)
-            times.append((time.process_time() - start) / args.steps * 1e3)
-        result[name] = statistics.median(times)
+        result[name] = statistics.median(cpu_ms_per_step(model, args.buffer_steps + settle, args.steps, args.repeats))
+        manager_batch_sizes[name] = getattr(model, "manager_batch_size", None)
     base = result["sac"]
     per_step = {k: round(v, 2) for k, v in result.items()}
     setting = {"env": args.env, "net_arch": args.net_arch, "buffer_steps": args.buffer_steps}
-    print(json.dumps({**setting, "relabel_max_age": args.relabel_max_age, "ms_cpu_per_step": per_step}))
+    print(
+        json.dumps(
+            {
+                **setting,
+                "relabel_max_age": args.relabel_max_age,
+                "ms_cpu_per_step": per_step,
+                "manager_batch_size": manager_batch_sizes,
+            }
+        )
+    )
     for name, ms in result.items():
         print(f"{name:22s} {ms:7.2f} ms CPU / env step   {ms / base:5.2f}x SB3 SAC")
 

@@ -28,23 +28,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 _CHILD = r"""
-import json, sys, time
+import json, sys
 import torch as th
 th.set_num_threads(1)
 spec = json.loads(sys.argv[1])
 import sb3_hier
 assert sb3_hier.__file__.startswith(spec["tree"]), (sb3_hier.__file__, spec["tree"])
+sys.path.insert(0, spec["benchmarks"])  # the timing loop of maze_cost.py, from this checkout, for every tree
+from maze_cost import cpu_ms_per_step
 from stable_baselines3 import SAC
 from sb3_hier import HierarchicalSAC
 common = {"learning_starts": spec["warmup"], "seed": 0, "policy_kwargs": {"net_arch": spec["net_arch"]}}
 cls = SAC if spec["algo"] == "sac" else HierarchicalSAC
 model = cls("MlpPolicy", spec["env"], **common, **spec["hparams"])
-model.learn(spec["warmup"] + spec["settle"])
-times = []
-for _ in range(spec["repeats"]):
-    start = time.process_time()
-    model.learn(spec["steps"], reset_num_timesteps=False)
-    times.append((time.process_time() - start) / spec["steps"] * 1e3)
+times = cpu_ms_per_step(model, spec["warmup"] + spec["settle"], spec["steps"], spec["repeats"])
 print("RESULT " + json.dumps({"ms": times, "file": sb3_hier.__file__}))
 """
 
@@ -64,10 +61,11 @@ def parse_variant(text: str) -> tuple[str, str, dict]:
     return name, tree, hparams
 
 
-def run_child(tree: Path, algo: str, hparams: dict, args: argparse.Namespace) -> list[float]:
-    """Per-step CPU milliseconds of one model built from ``tree``'s ``sb3_hier``."""
+def run_child(tree: Path, algo: str, hparams: dict, args: argparse.Namespace) -> tuple[list[float], str]:
+    """Per-step CPU milliseconds of one model built from ``tree``'s ``sb3_hier``, and the ``sb3_hier`` file it imported."""
     spec = {
         "tree": str(tree),
+        "benchmarks": str(ROOT / "benchmarks"),
         "algo": algo,
         "hparams": hparams,
         "env": args.env,
@@ -82,7 +80,8 @@ def run_child(tree: Path, algo: str, hparams: dict, args: argparse.Namespace) ->
     lines = [line for line in proc.stdout.splitlines() if line.startswith("RESULT ")]
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"child for {tree} ({algo}) failed:\n{proc.stderr[-3000:]}")
-    return json.loads(lines[-1][len("RESULT ") :])["ms"]
+    result = json.loads(lines[-1][len("RESULT ") :])
+    return result["ms"], result["file"]
 
 
 def main() -> None:
@@ -104,13 +103,15 @@ def main() -> None:
     rows: list[tuple[str, str, str, dict]] = [("sac", "current", "sac", {})]
     rows += [(name, tree, "hsac", hparams) for name, tree, hparams in args.variant]
     times: dict[str, list[float]] = {name: [] for name, *_ in rows}
+    sources: dict[str, str] = {}
     for _ in range(args.rounds):
         for name, tree, algo, hparams in rows:
-            times[name] += run_child(trees[tree], algo, hparams, args)
+            ms, sources[name] = run_child(trees[tree], algo, hparams, args)
+            times[name] += ms
     medians = {name: statistics.median(ms) for name, ms in times.items()}
     first = rows[1][0]
     per_step = {k: round(v, 2) for k, v in medians.items()}
-    print(json.dumps({"env": args.env, "net_arch": args.net_arch, "ms_cpu_per_step": per_step}))
+    print(json.dumps({"env": args.env, "net_arch": args.net_arch, "ms_cpu_per_step": per_step, "sb3_hier_file": sources}))
     for name, ms in medians.items():
         ratios = f"{ms / medians['sac']:5.2f}x SB3 SAC   {ms / medians[first]:5.2f}x {first}"
         print(f"{name:28s} {ms:7.2f} ms CPU / env step   {ratios}")

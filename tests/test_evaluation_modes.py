@@ -154,7 +154,7 @@ def test_manager_schedule_cost_benchmark_reports_every_schedule_with_the_sb3_rat
 
     cmd = [sys.executable, str(ROOT / "benchmarks" / "maze_cost.py"), "--env", MAZE, "--net-arch", "8", "--steps", "5"]
     proc = subprocess.run(
-        [*cmd, "--repeats", "1", "--manager-batch-sizes", "16"], capture_output=True, text=True, timeout=300, cwd=ROOT
+        [*cmd, "--repeats", "1", "--manager-batch-sizes", "16", "8"], capture_output=True, text=True, timeout=300, cwd=ROOT
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.splitlines()[0])
@@ -164,15 +164,22 @@ def test_manager_schedule_cost_benchmark_reports_every_schedule_with_the_sb3_rat
         "hsac",
         "hsac-relabel-cache",
         "hsac-manager-batch-16",
+        "hsac-manager-batch-8",
     }
     assert all(v > 0 for v in result["ms_cpu_per_step"].values()) and "1.00x SB3 SAC" in proc.stdout
+    # each extra row's model really ran with its own manager batch (not the last size, not the default 128)
+    sizes = result["manager_batch_size"]
+    assert (sizes["hsac-manager-batch-16"], sizes["hsac-manager-batch-8"], sizes["hsac"], sizes["sac"]) == (16, 8, 128, None)
 
 
-def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_variant():
+def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_variant(tmp_path):
+    import shutil
     import subprocess
     import sys
 
     script = str(ROOT / "benchmarks" / "per_step_regression.py")
+    baseline = tmp_path / "baseline_tree"  # a second source tree: its rows must import its own sb3_hier
+    shutil.copytree(ROOT / "sb3_hier", baseline / "sb3_hier", ignore=shutil.ignore_patterns("__pycache__"))
     tiny = [
         "--env",
         MAZE,
@@ -191,11 +198,18 @@ def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_varian
     ]
     variants = ["--variant", 'cur=current:{"manager_gradient_steps":-1}', "--variant", "base=baseline:{}"]
     proc = subprocess.run(
-        [sys.executable, script, "--baseline-tree", str(ROOT), *tiny, *variants], capture_output=True, text=True, timeout=300
+        [sys.executable, script, "--baseline-tree", str(baseline), *tiny, *variants],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(proc.stdout.splitlines()[0])
     assert set(result["ms_cpu_per_step"]) == {"sac", "cur", "base"} and "1.00x cur" in proc.stdout
+    files = result["sb3_hier_file"]
+    assert files["base"].startswith(str(baseline)) and files["cur"].startswith(str(ROOT / "sb3_hier"))
+    ms = result["ms_cpu_per_step"]
+    assert f"{ms['base'] / ms['sac']:5.2f}x SB3 SAC" in proc.stdout  # the printed ratio is the medians' ratio
     bad = subprocess.run(
         [sys.executable, script, "--baseline-tree", str(ROOT), "--variant", "x=elsewhere:{}"], capture_output=True, text=True
     )
