@@ -67,6 +67,8 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
         if algo == "hsac":
             assert model_kwargs["ent_coef"] == 0.2
             assert model_kwargs["manager_gradient_steps"] == 1 and model_kwargs["worker_bootstraps_through_termination"]
+            # uniform sub-goals first only where measured to help: the 2x U-maze (benchmarks.md §2c)
+            assert model_kwargs.get("random_subgoal_steps", 0) == (20000 if env_id == "sb3_hier/PointUMaze2x-v0" else 0)
         if algo == "sac":
             assert model_kwargs["ent_coef"] == "auto"  # a competent baseline; Table 1's 0.2 is zoo_configs/table1/sac.yml
         table1 = cfg.DEFAULT_CONFIG_DIR / "table1" / f"{algo}.yml"
@@ -97,7 +99,8 @@ def test_lift_configs_share_the_measured_lift_settings():
         stack_kwargs, stack_run = cfg.resolve(algo, cfg.load_config(algo, STACK), action_dim=4)
         assert stack_run["env_kwargs"] == {"controller": "OSC_POSITION", "horizon": 150, **hand_goals}
         assert repr(stack_kwargs) == repr(model_kwargs)  # Stack runs at Lift's settings (repr: action-noise objects)
-        assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (1e-3, 0.98, 0.05)
+        lr = 1e-4 if algo == "ddpg" else 1e-3  # DDPG's actor saturated at 1e-3 on Lift (benchmarks.md §3i)
+        assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (lr, 0.98, 0.05)
         assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]} and model_kwargs["learning_starts"] == 5000
         if algo.startswith("h"):
             assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)

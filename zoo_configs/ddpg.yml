@@ -55,7 +55,10 @@ sb3_hier/PandaLift-v0: &lift
   <<: *default
   n_timesteps: !!float 3e5
   learning_starts: 5000
-  learning_rate: !!float 1e-3
+  # DDPG only: lr 1e-4, not the others' 1e-3. At 1e-3 (also with N(0, 0.3) noise) the actor saturated within 2.5k
+  # updates: every deterministic action at ±1 (pre-tanh 26-46), 0 % success and the same return to 80k. At 1e-4 it
+  # did not (1-12 % of actions at the bound at 15k); docs/benchmarks.md §3i.
+  learning_rate: !!float 1e-4
   gamma: 0.98
   tau: 0.05
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"

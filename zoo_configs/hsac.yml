@@ -35,6 +35,8 @@ sb3_hier/PointUMaze-v0: &maze
 
 sb3_hier/PointUMaze2x-v0:
   <<: *maze
+  # uniform sub-goals for the first 20k steps: 3 of 3 seeds at 90 % in 10k-20k, the defaults 0 of 1 in 50k (benchmarks.md §2c)
+  random_subgoal_steps: 20000
 
 sb3_hier/PointUMazeSparse-v0:
   <<: *maze
