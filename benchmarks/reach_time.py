@@ -8,6 +8,10 @@ stops during evaluations, so ``train_s`` is time spent in ``learn()`` only. A ru
 has reached ``--threshold`` success ``--patience`` evaluations in a row. Prints and writes (``--out``) per run: steps
 and training seconds to the threshold, steps/s, and every evaluation.
 
+An entry of ``--algos`` is an algorithm (its zoo settings as they are) or, as maze.py's variants, ``NAME=ALGO:JSON``:
+the zoo settings of ALGO with the JSON's constructor kwargs on top, reported as NAME, e.g.
+``'hsac-hiro=hsac:{"manager_gradient_steps": -1}'`` (HIRO's manager schedule).
+
 Run it on an idle machine (nothing else running)::
 
     OMP_NUM_THREADS=1 python benchmarks/reach_time.py --algos sac sbx hsac --seeds 0 --out results/reach_time
@@ -26,13 +30,24 @@ from typing import Any
 ENV = "sb3_hier/PandaReach-v0"
 
 
-def make_model(algo: str, seed: int) -> Any:
+def parse_algo(text: str) -> tuple[str, str, dict[str, Any]]:
+    """``ALGO`` or ``NAME=ALGO:JSON`` -> (name, algo, constructor kwargs over the zoo settings)."""
+    if "=" not in text:
+        return text, text, {}
+    from maze import parse_variant  # the same syntax as maze.py's --variants
+
+    return parse_variant(text)
+
+
+def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) -> Any:
+    """The model with ``zoo_configs/``' Reach settings of ``algo`` (SB3 SAC's for sbx), ``overrides`` on top."""
     import gymnasium as gym
 
     from sb3_hier.experiments import config as cfg
 
     zoo_algo = "sac" if algo == "sbx" else algo
     model_kwargs, run = cfg.resolve(zoo_algo, cfg.load_config(zoo_algo, ENV), action_dim=4)
+    model_kwargs |= overrides or {}
     env = gym.make(ENV, **run["env_kwargs"])
     if algo == "sbx":
         from sbx import SAC as SbxSAC
@@ -41,12 +56,13 @@ def make_model(algo: str, seed: int) -> Any:
     return cfg.check_algo(algo)(run["policy"], env, seed=seed, **model_kwargs), run["env_kwargs"]
 
 
-def run_one(algo: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
+def run_one(entry: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
     import gymnasium as gym
 
     from sb3_hier.common.evaluation import evaluate_success
 
-    model, env_kwargs = make_model(algo, seed)
+    name, algo, overrides = parse_algo(entry)
+    model, env_kwargs = make_model(algo, seed, overrides)
     eval_env = gym.make(ENV, **env_kwargs)
     train_s, rows, streak = 0.0, [], 0
     reached: dict[str, float] | None = None
@@ -59,15 +75,17 @@ def run_one(algo: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
         row = {"timesteps": model.num_timesteps, "train_s": round(train_s, 1)}
         row |= {"det_success": det["success_rate"], "stoch_success": sto["success_rate"]}
         rows.append(row)
-        print(json.dumps({"algo": algo, "seed": seed, **row}), flush=True)
+        print(json.dumps({"algo": name, "seed": seed, **row}), flush=True)
         streak = streak + 1 if row["det_success"] >= args.threshold else 0
         if reached is None and row["det_success"] >= args.threshold:
             reached = {"timesteps": row["timesteps"], "train_s": row["train_s"]}
         if streak >= args.patience:
             break
     return {
-        "algo": algo,
+        "algo": name,
         "seed": seed,
+        # what the model ran with, read back from it: an override it did not take would show here
+        "overrides": {k: getattr(model, k, None) for k in overrides},
         "steps_to_threshold": None if reached is None else reached["timesteps"],
         "train_s_to_threshold": None if reached is None else reached["train_s"],
         "steps_per_s": round(model.num_timesteps / train_s, 1),
@@ -77,7 +95,9 @@ def run_one(algo: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--algos", nargs="+", default=["sac", "sbx", "hsac"], help="of sac, sbx, hsac, ddpg, hddpg")
+    parser.add_argument(
+        "--algos", nargs="+", default=["sac", "sbx", "hsac"], help="of sac, sbx, hsac, ddpg, hddpg, or NAME=ALGO:JSON"
+    )
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--timesteps", type=int, default=30_000)
     parser.add_argument("--eval-freq", type=int, default=2_500)
