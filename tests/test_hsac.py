@@ -68,8 +68,9 @@ def test_table1_config_restores_the_seed_settings():
     assert model.goal_range.tolist() == [3.0, 3.0]
 
 
-def test_lift_config_keeps_the_manager_schedule_that_learned_lift():
-    """Lift/Stack: HIRO's schedule (3 of 3 seeds learned Lift, benchmarks.md §3h); Reach and the mazes keep the fast one."""
+def test_zoo_configs_use_hiros_manager_schedule_where_it_was_measured_to_learn():
+    """Lift/Stack: HIRO's schedule (3 of 3 seeds learned Lift, benchmarks.md §3h), and OSC Reach (as fast in steps at
+    half the cost, §3d); the mazes keep the per-env-step one (HIRO's lost the U-maze, §2b)."""
     from sb3_hier.experiments.config import load_config, resolve
 
     schedule = {
@@ -79,7 +80,7 @@ def test_lift_config_keeps_the_manager_schedule_that_learned_lift():
     assert schedule == {
         "sb3_hier/PandaLift-v0": -1,
         "sb3_hier/PandaStack-v0": -1,
-        "sb3_hier/PandaReach-v0": 1,
+        "sb3_hier/PandaReach-v0": -1,
         "sb3_hier/PointUMaze-v0": 1,
     }
 
