@@ -209,7 +209,10 @@ def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_varian
     files = result["sb3_hier_file"]
     assert files["base"].startswith(str(baseline)) and files["cur"].startswith(str(ROOT / "sb3_hier"))
     ms = result["ms_cpu_per_step"]
-    assert f"{ms['base'] / ms['sac']:5.2f}x SB3 SAC" in proc.stdout  # the printed ratio is the medians' ratio
+    # the printed ratio is the medians' ratio; the JSON's medians are rounded to 0.01 ms, so allow for that rounding
+    base_line = next(line for line in proc.stdout.splitlines() if line.startswith("base "))
+    printed = float(base_line.split("ms CPU / env step")[1].split("x SB3 SAC")[0])
+    assert abs(printed - ms["base"] / ms["sac"]) < 0.015
     bad = subprocess.run(
         [sys.executable, script, "--baseline-tree", str(ROOT), "--variant", "x=elsewhere:{}"], capture_output=True, text=True
     )
