@@ -126,7 +126,7 @@ def test_reach_configs_share_the_reaching_settings(folder):
             assert model_kwargs["ent_coef"] == ("auto_0.01" if algo == "hsac" else "auto")
         if algo == "hsac":  # hddpg keeps the env's 0.1 (0.2 measured slower on seed 0, benchmarks.md §3e)
             assert model_kwargs["goal_range"] == 0.2
-            # HIRO's manager schedule under OSC (as fast in steps, twice as cheap, benchmarks.md §3d); torque: unmeasured
+            # HIRO's manager schedule under OSC (no slower in steps, half the cost per step, §3d); torque: unmeasured
             assert model_kwargs["manager_gradient_steps"] == (1 if folder else -1)
         if algo == "hddpg":
             assert "goal_range" not in model_kwargs

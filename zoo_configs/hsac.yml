@@ -66,7 +66,7 @@ sb3_hier/PandaReach-v0:
   manager_tau: 0.05
   manager_sliding_windows: true       # c-step windows from every step: 10x the manager's data (benchmarks.md §3)
   manager_gradient_steps: -1          # HIRO's schedule, as Lift: 90 % at 10k/7.5k/5k on seeds 0-2 (per env step:
-                                      # 12.5k/7.5k/10k), 100 % at 25k on both, at 0.95x SB3 SAC's time per step
+                                      # 12.5k/7.5k/10k), 100 % at 25k on both, at 0.95x SB3 SAC's steps/s
                                       # (per env step: 0.51x); benchmarks.md §3d
   goal_range: 0.2                     # m per c = 10 steps: about what the hand covers (benchmarks.md §3e)
   manager_ent_coef_max: 0.1           # as under torque: bounds the manager's α (benchmarks.md §3f)

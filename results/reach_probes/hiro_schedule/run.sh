@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# run.sh [WAIT_PID]: OSC Reach HSAC, zoo config with HIRO's manager schedule (manager_gradient_steps=-1), seeds 0 1 2 x 15k
-[ -n "$1" ] && while kill -0 $1 2>/dev/null; do sleep 15; done
-. /work/main/.venv/bin/activate; cd /work/main; export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
+# run.sh [STEPS] [RUNS_DIR]: OSC Reach HSAC, zoo config with HIRO's manager schedule (manager_gradient_steps=-1), seeds
+# 0 1 2, resuming from each run's checkpoint. Session 16 ran it as `run.sh 15000`, then `run.sh 25000` (the budget of
+# results/reach), with RUNS_DIR=/work/runs/reach_hiro; the run folders here are copies of those.
+STEPS=${1:-25000}
+RUNS=${2:-runs/reach_hiro}
+export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
 for s in 0 1 2; do
-  sb3-hier train --algo hsac --env sb3_hier/PandaReach-v0 --seed $s --config /work/main/zoo_configs/hsac.yml --out /work/runs/reach_hiro/hsac_seed$s \
-    --timesteps 15000 --eval-freq 2500 --eval-episodes 10 --checkpoint --resume --threads 1 --no-progress-bar \
-    --hparam manager_gradient_steps=-1 >> /work/runs/reach_hiro/seed$s.log 2>&1
+  sb3-hier train --algo hsac --env sb3_hier/PandaReach-v0 --seed "$s" --out "$RUNS/hsac_seed$s" --timesteps "$STEPS" \
+    --eval-freq 2500 --eval-episodes 10 --checkpoint --resume --threads 1 --no-progress-bar --hparam manager_gradient_steps=-1
 done
