@@ -10,7 +10,9 @@ and training seconds to the threshold, steps/s, and every evaluation.
 
 An entry of ``--algos`` is an algorithm (its zoo settings as they are) or, as maze.py's variants, ``NAME=ALGO:JSON``:
 the zoo settings of ALGO with the JSON's constructor kwargs on top, reported as NAME, e.g.
-``'hsac-hiro=hsac:{"manager_gradient_steps": -1}'`` (HIRO's manager schedule).
+``'hsac-hiro=hsac:{"manager_gradient_steps": -1}'`` (HIRO's manager schedule). With
+``"overlap_updates_with_env": true`` the training env is a one-env ``SubprocVecEnv`` (the overlap needs the env in its
+own process; start Python with ``GOMP_SPINCOUNT=20000`` then, see the README's speed section).
 
 Run it on an idle machine (nothing else running)::
 
@@ -20,6 +22,7 @@ Run it on an idle machine (nothing else running)::
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import subprocess
@@ -39,6 +42,15 @@ def parse_algo(text: str) -> tuple[str, str, dict[str, Any]]:
     return parse_variant(text)
 
 
+def make_env(env_kwargs: dict[str, Any]) -> Any:
+    """The Reach env; importing sb3_hier registers its id in a ``SubprocVecEnv``'s fresh process too."""
+    import gymnasium as gym
+
+    import sb3_hier  # noqa: F401
+
+    return gym.make(ENV, **env_kwargs)
+
+
 def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) -> Any:
     """The model with ``zoo_configs/``' Reach settings of ``algo`` (SB3 SAC's for sbx), ``overrides`` on top."""
     import gymnasium as gym
@@ -48,7 +60,13 @@ def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) ->
     zoo_algo = "sac" if algo == "sbx" else algo
     model_kwargs, run = cfg.resolve(zoo_algo, cfg.load_config(zoo_algo, ENV), action_dim=4)
     model_kwargs |= overrides or {}
-    env = gym.make(ENV, **run["env_kwargs"])
+    if model_kwargs.get("overlap_updates_with_env"):
+        # the overlap runs the updates while the env computes in its own process: it needs a SubprocVecEnv
+        from stable_baselines3.common.vec_env import SubprocVecEnv
+
+        env = SubprocVecEnv([functools.partial(make_env, run["env_kwargs"])])
+    else:
+        env = gym.make(ENV, **run["env_kwargs"])
     if algo == "sbx":
         from sbx import SAC as SbxSAC
 
@@ -81,9 +99,13 @@ def run_one(entry: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
             reached = {"timesteps": row["timesteps"], "train_s": row["train_s"]}
         if streak >= args.patience:
             break
+    train_env = type(model.get_env()).__name__
+    model.get_env().close()  # a SubprocVecEnv's process must not outlive its run
+    eval_env.close()
     return {
         "algo": name,
         "seed": seed,
+        "train_env": train_env,
         # what the model ran with, read back from it: an override it did not take would show here
         "overrides": {k: getattr(model, k, None) for k in overrides},
         "steps_to_threshold": None if reached is None else reached["timesteps"],

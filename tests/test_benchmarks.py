@@ -137,14 +137,18 @@ def test_reach_oracle_command_prints_both_modes(tmp_path):
 
 
 def test_reach_time_runs_a_named_variant_with_its_overrides(tmp_path):
-    """``NAME=ALGO:JSON`` in ``--algos`` trains ALGO's zoo settings with the JSON on top and reports it as NAME."""
+    """``NAME=ALGO:JSON`` in ``--algos`` trains ALGO's zoo settings with the JSON on top and reports it as NAME; the
+    overlap variant steps its env in a ``SubprocVecEnv`` (the only env where the overlap saves time)."""
     variant = 'hsac-hiro=hsac:{"manager_gradient_steps": -1, "learning_starts": 40}'
-    cmd = [sys.executable, str(ROOT / "benchmarks" / "reach_time.py"), "--algos", "sac", variant, "--timesteps", "60",
-           "--eval-freq", "60", "--eval-episodes", "1", "--out", str(tmp_path)]  # fmt: skip
+    overlap = 'hsac-ov=hsac:{"overlap_updates_with_env": true, "learning_starts": 40}'
+    cmd = [sys.executable, str(ROOT / "benchmarks" / "reach_time.py"), "--algos", "sac", variant, overlap, "--timesteps",
+           "60", "--eval-freq", "60", "--eval-episodes", "1", "--out", str(tmp_path)]  # fmt: skip
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     results = json.loads((tmp_path / "reach_time.json").read_text())["results"]
-    assert [r["algo"] for r in results] == ["sac", "hsac-hiro"]
+    assert [r["algo"] for r in results] == ["sac", "hsac-hiro", "hsac-ov"]
     assert results[0]["overrides"] == {}
     assert results[1]["overrides"] == {"manager_gradient_steps": -1, "learning_starts": 40}
+    assert results[2]["overrides"] == {"overlap_updates_with_env": True, "learning_starts": 40}
+    assert [r["train_env"] for r in results] == ["DummyVecEnv", "DummyVecEnv", "SubprocVecEnv"]
     assert all(r["evaluations"][-1]["timesteps"] == 60 for r in results)

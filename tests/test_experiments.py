@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 import yaml
+from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from sb3_hier import HierarchicalSAC
 from sb3_hier.__main__ import main
@@ -239,6 +240,19 @@ def test_train_writes_the_run_folder(tmp_path, capsys):
     capsys.readouterr()
     assert main(argv) == 0
     assert "already finished" in capsys.readouterr().out
+
+
+def test_overlap_trains_one_env_in_its_own_process_and_refuses_an_in_process_env(tmp_path):
+    """``--vec-env subproc`` is honoured with one env (the overlap needs the env's process); without it the overlap
+    would silently save nothing, so ``train`` refuses, naming the fix."""
+    hparams = [*TINY_H, "overlap_updates_with_env=True"]
+    with pytest.raises(cfg.ConfigError, match=r"overlap_updates_with_env=True with --vec-env 'dummy'.*--vec-env subproc"):
+        train("hsac", ENV, tmp_path / "dummy", timesteps=100, hparams=hparams, env_kwargs=SHORT, eval_freq=0,
+              eval_episodes=1)  # fmt: skip
+    result = train("hsac", ENV, tmp_path / "subproc", timesteps=100, hparams=hparams, env_kwargs=SHORT, eval_freq=0,
+                   eval_episodes=1, vec_env="subproc")  # fmt: skip
+    assert isinstance(result.model.get_env(), SubprocVecEnv) and result.model.num_timesteps == 100
+    result.model.get_env().close()
 
 
 def test_resume_after_a_crash_continues_with_the_buffers(tmp_path):

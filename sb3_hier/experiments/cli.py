@@ -46,7 +46,12 @@ def _add_train_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True)
     p.add_argument("--verbose", type=int, default=0)
     p.add_argument("--threads", type=int, default=1, help="torch threads (0: torch's default)")
-    p.add_argument("--vec-env", default="dummy", choices=["dummy", "subproc"])
+    p.add_argument(
+        "--vec-env",
+        default="dummy",
+        choices=["dummy", "subproc"],
+        help="subproc: each training env in its own process, one env too (overlap_updates_with_env needs it)",
+    )
     p.add_argument("--device", default="auto")
 
 

@@ -316,16 +316,17 @@ def _make_vec_env(
 
     def thunk(rank: int) -> Callable[[], gym.Env]:
         def _init() -> gym.Env:
+            import sb3_hier  # noqa: F401  (a SubprocVecEnv's fresh process must register the env ids too)
+
             return Monitor(gym.make(env_id, **env_kwargs), filename=str(out / f"{prefix}{rank}"), **kwargs)
 
         return _init
 
     fns = [thunk(i) for i in range(n_envs)]
-    if vec_env == "subproc" and n_envs > 1:
-        return SubprocVecEnv(fns)
     if vec_env not in ("dummy", "subproc"):
         raise cfg.ConfigError(f"--vec-env {vec_env!r}: valid: dummy, subproc")
-    return DummyVecEnv(fns)
+    # subproc with one env too: overlap_updates_with_env needs the env in its own process to save any time
+    return SubprocVecEnv(fns) if vec_env == "subproc" else DummyVecEnv(fns)
 
 
 def is_finished(out: str | Path, timesteps: int | None = None) -> bool:
@@ -422,6 +423,12 @@ def train(
         for key in ("buffer_size", "manager_buffer_size"):
             if key in model_kwargs and int(model_kwargs[key]) > total:
                 model_kwargs[key] = max(total, 1000)
+    if model_kwargs.get("overlap_updates_with_env") and vec_env != "subproc":
+        # in-process envs compute inside step_wait: the deferred updates would only run later, never alongside
+        raise cfg.ConfigError(
+            f"overlap_updates_with_env=True with --vec-env {vec_env!r}: the overlap only saves time with the env in its"
+            " own process; pass --vec-env subproc (vec_env='subproc'), or drop the override"
+        )
     if is_finished(out, total) and resume:
         return TrainResult(None, out, read_evaluations(out / EVAL_FILE), skipped=True)
     out.mkdir(parents=True, exist_ok=True)
