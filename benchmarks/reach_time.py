@@ -30,6 +30,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 ENV = "sb3_hier/PandaReach-v0"
 
 
@@ -115,6 +117,39 @@ def run_one(entry: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+def summarise(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per algorithm, over its seeds: mean ± 95 % CI of steps and of training seconds to the threshold (runs that did
+    not reach it are counted in ``not_reached``, left out of the means), and the median steps/s."""
+    from sb3_hier.experiments.common import mean_ci
+
+    rows = []
+    for algo in dict.fromkeys(r["algo"] for r in results):
+        runs = [r for r in results if r["algo"] == algo]
+        reached = [r for r in runs if r["steps_to_threshold"] is not None]
+        steps = mean_ci([r["steps_to_threshold"] for r in reached])
+        secs = mean_ci([r["train_s_to_threshold"] for r in reached])
+        rows.append({"algo": algo, "seeds": len(runs), "not_reached": len(runs) - len(reached),
+                     "steps_to_threshold": [round(v, 1) for v in steps], "train_s_to_threshold": [round(v, 1) for v in secs],
+                     "median_steps_per_s": float(np.median([r["steps_per_s"] for r in runs]))})  # fmt: skip
+    return rows
+
+
+def report(results: list[dict[str, Any]], summary: list[dict[str, Any]]) -> None:
+    """Print one line per run, then (several seeds) one per algorithm."""
+    print(f"\n{'algo':>6} {'seed':>4} {'steps to 90%':>13} {'train s to 90%':>15} {'steps/s':>8}")
+    for r in results:
+        steps = "not reached" if r["steps_to_threshold"] is None else str(r["steps_to_threshold"])
+        secs = "-" if r["train_s_to_threshold"] is None else f"{r['train_s_to_threshold']:.0f}"
+        print(f"{r['algo']:>6} {r['seed']:>4} {steps:>13} {secs:>15} {r['steps_per_s']:>8}")
+    if any(row["seeds"] > 1 for row in summary):
+        print(f"\n{'algo':>6} {'seeds':>5} {'steps to 90% (mean ± CI)':>25} {'train s to 90%':>15} {'median steps/s':>15}")
+        for row in summary:
+            (steps, dsteps), (secs, dsecs) = row["steps_to_threshold"], row["train_s_to_threshold"]
+            missed = f" ({row['not_reached']} not reached)" if row["not_reached"] else ""
+            print(f"{row['algo']:>6} {row['seeds']:>5} {steps:>16.0f} ± {dsteps:<6.0f} {secs:>7.0f} ± {dsecs:<5.0f}"
+                  f" {row['median_steps_per_s']:>15}{missed}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument(
@@ -127,7 +162,15 @@ def main() -> None:
     parser.add_argument("--threshold", type=float, default=0.9)
     parser.add_argument("--patience", type=int, default=2, help="stop after this many evaluations at the threshold")
     parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--summarise-only", action="store_true", help="reprint OUT/reach_time.json and add its summary")
     args = parser.parse_args()
+    if args.summarise_only:
+        path = args.out / "reach_time.json"
+        data = json.loads(path.read_text())
+        data["summary"] = summarise(data["results"])
+        report(data["results"], data["summary"])
+        path.write_text(json.dumps(data, indent=2))
+        return
     import torch as th
 
     import sb3_hier  # noqa: F401  (registers the env ids)
@@ -135,16 +178,13 @@ def main() -> None:
     th.set_num_threads(1)
     os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
     results = [run_one(algo, seed, args) for seed in args.seeds for algo in args.algos]
-    print(f"\n{'algo':>6} {'seed':>4} {'steps to 90%':>13} {'train s to 90%':>15} {'steps/s':>8}")
-    for r in results:
-        steps = "not reached" if r["steps_to_threshold"] is None else str(r["steps_to_threshold"])
-        secs = "-" if r["train_s_to_threshold"] is None else f"{r['train_s_to_threshold']:.0f}"
-        print(f"{r['algo']:>6} {r['seed']:>4} {steps:>13} {secs:>15} {r['steps_per_s']:>8}")
+    summary = summarise(results)
+    report(results, summary)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
         (args.out / "reach_time.json").write_text(json.dumps({"commit": commit, "args": vars(args) | {"out": str(args.out)},
-                                                              "results": results}, indent=2))  # fmt: skip
+                                                              "summary": summary, "results": results}, indent=2))  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -152,3 +152,21 @@ def test_reach_time_runs_a_named_variant_with_its_overrides(tmp_path):
     assert results[2]["overrides"] == {"overlap_updates_with_env": True, "learning_starts": 40}
     assert [r["train_env"] for r in results] == ["DummyVecEnv", "DummyVecEnv", "SubprocVecEnv"]
     assert all(r["evaluations"][-1]["timesteps"] == 60 for r in results)
+
+
+def test_reach_time_summary_averages_the_seeds_that_reached_the_threshold():
+    """Means ± CI over the seeds that got there; a seed that never did is counted, not averaged as 0 or as the budget."""
+    summarise = _load_benchmark("reach_time").summarise
+    run = {"steps_per_s": 60.0}
+    results = [
+        {**run, "algo": "a", "seed": 0, "steps_to_threshold": 5000, "train_s_to_threshold": 50.0},
+        {**run, "algo": "b", "seed": 0, "steps_to_threshold": None, "train_s_to_threshold": None, "steps_per_s": 80.0},
+        {**run, "algo": "a", "seed": 1, "steps_to_threshold": 10000, "train_s_to_threshold": 100.0, "steps_per_s": 70.0},
+        {**run, "algo": "b", "seed": 1, "steps_to_threshold": 7500, "train_s_to_threshold": 90.0},
+    ]
+    a, b = summarise(results)
+    assert (a["algo"], a["seeds"], a["not_reached"]) == ("a", 2, 0)
+    assert a["steps_to_threshold"][0] == 7500 and a["train_s_to_threshold"][0] == 75.0
+    assert a["steps_to_threshold"][1] == pytest.approx(12.706 * 2500, rel=1e-3)  # t(0.975, 1) * s / sqrt(2)
+    assert a["median_steps_per_s"] == 65.0
+    assert (b["seeds"], b["not_reached"], b["steps_to_threshold"], b["train_s_to_threshold"]) == (2, 1, [7500, 0], [90, 0])
