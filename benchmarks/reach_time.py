@@ -44,15 +44,6 @@ def parse_algo(text: str) -> tuple[str, str, dict[str, Any]]:
     return parse_variant(text)
 
 
-def make_env(env_kwargs: dict[str, Any]) -> Any:
-    """The Reach env; importing sb3_hier registers its id in a ``SubprocVecEnv``'s fresh process too."""
-    import gymnasium as gym
-
-    import sb3_hier  # noqa: F401
-
-    return gym.make(ENV, **env_kwargs)
-
-
 def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) -> Any:
     """The model with ``zoo_configs/``' Reach settings of ``algo`` (SB3 SAC's for sbx), ``overrides`` on top."""
     import gymnasium as gym
@@ -66,7 +57,9 @@ def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) ->
         # the overlap runs the updates while the env computes in its own process: it needs a SubprocVecEnv
         from stable_baselines3.common.vec_env import SubprocVecEnv
 
-        env = SubprocVecEnv([functools.partial(make_env, run["env_kwargs"])])
+        from sb3_hier.experiments.common import make_env  # pickled by reference: registers the ids in that process
+
+        env = SubprocVecEnv([functools.partial(make_env, ENV, run["env_kwargs"])])
     else:
         env = gym.make(ENV, **run["env_kwargs"])
     if algo == "sbx":

@@ -316,9 +316,9 @@ def _make_vec_env(
 
     def thunk(rank: int) -> Callable[[], gym.Env]:
         def _init() -> gym.Env:
-            import sb3_hier  # noqa: F401  (a SubprocVecEnv's fresh process must register the env ids too)
-
-            return Monitor(gym.make(env_id, **env_kwargs), filename=str(out / f"{prefix}{rank}"), **kwargs)
+            # make_env (a module-level function, pickled by reference), not gym.make: unpickling it imports sb3_hier,
+            # which registers the sb3_hier/ ids in a SubprocVecEnv's fresh process too
+            return Monitor(make_env(env_id, env_kwargs), filename=str(out / f"{prefix}{rank}"), **kwargs)
 
         return _init
 
