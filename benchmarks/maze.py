@@ -5,7 +5,8 @@ Each run trains in chunks of ``--eval-freq`` env steps; after each chunk it eval
 sample; for flat SAC: the stochastic actor) and, for hierarchical agents, ``smgr`` (sampled sub-goals, deterministic
 worker). A run appends one JSON line per evaluation to
 ``OUT/runs/<variant>_<seed>.jsonl`` and saves a checkpoint (model + replay buffers) next to it, so a killed run
-resumes where it stopped and a finished one is skipped. ``OUT/summary.json`` has the final figures and steps to
+resumes where it stopped and a finished one is skipped (with ``--keep-buffers`` a finished run keeps its buffer too,
+so a later call with a larger ``--timesteps`` continues it). ``OUT/summary.json`` has the final figures and steps to
 90% deterministic success; ``OUT/curves.png`` the curves.
 
 A variant is ``NAME=ALGO:JSON`` (ALGO one of hsac, hddpg, sac, ddpg; JSON the constructor kwargs), or a preset name
@@ -114,7 +115,7 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
         model = classes[algo].load(model_zip, env=env)
         model.load_replay_buffer(buffer_pkl)
         rows = [r for r in rows if r["timesteps"] <= model.num_timesteps]
-    else:  # fresh (a finished run asked for more steps starts again: its buffer was not kept)
+    else:  # fresh (a finished run asked for more steps starts again unless --keep-buffers kept its buffer)
         model, rows = make_model(algo, args["env"], seed, kwargs, common, env_kwargs), []
         log.unlink(missing_ok=True)
     wall = rows[-1]["wall_s"] if rows else 0.0
@@ -138,7 +139,8 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
         model.save_replay_buffer(buffer_pkl)
         with open(log, "a") as f:
             f.write(json.dumps(row) + "\n")
-    buffer_pkl.unlink(missing_ok=True)  # the model zip stays; the buffer is only for resuming
+    if not args.get("keep_buffers"):
+        buffer_pkl.unlink(missing_ok=True)  # the model zip stays; the buffer is only for resuming
     return rows
 
 
@@ -240,6 +242,12 @@ def main() -> None:
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument(
+        "--keep-buffers",
+        action="store_true",
+        help="keep a finished run's replay buffer next to its zip, so a later call with a larger --timesteps continues "
+        "it (the buffer keeps the size it was made with, the first --timesteps) instead of starting again",
+    )
     parser.add_argument("--summarise-only", action="store_true", help="rebuild summary and plot from OUT/runs")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)

@@ -134,6 +134,20 @@ def test_maze_benchmark_runs_resumes_and_skips_finished_runs(tmp_path):
     assert len((tmp_path / "runs" / "hsac_0.jsonl").read_text().splitlines()) == 2
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert set(summary["results"]) == {"hsac", "sac"} and (tmp_path / "curves.png").exists()
+    # --keep-buffers: a finished run keeps its buffer, and a larger --timesteps continues it instead of starting again
+    longer = [*cmd[: cmd.index("--timesteps") + 1], "300", *cmd[cmd.index("--timesteps") + 2 :]]
+    longer[longer.index("--variants") + 1 : longer.index("--seeds")] = ["sac"]
+    proc = subprocess.run([*longer, "--keep-buffers"], capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "runs" / "sac_0.pkl").exists()  # kept
+    first = (tmp_path / "runs" / "sac_0.jsonl").read_text().splitlines()
+    assert [json.loads(line)["timesteps"] for line in first] == [100, 200, 300]  # restarted: 200 had no buffer
+    proc = subprocess.run([*longer[: longer.index("300")], "400", *longer[longer.index("300") + 1 :], "--keep-buffers"],
+                          capture_output=True, text=True, timeout=600, cwd=ROOT)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rows = [json.loads(line) for line in (tmp_path / "runs" / "sac_0.jsonl").read_text().splitlines()]
+    assert [r["timesteps"] for r in rows] == [100, 200, 300, 400]
+    assert rows[:3] == [json.loads(line) for line in first]  # continued from 300, not started again
 
 
 def test_repository_config_names_resolve_outside_a_clone(tmp_path, monkeypatch):
