@@ -59,7 +59,8 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
         assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
         assert model_kwargs["buffer_size"] == 1_000_000
         assert model_kwargs["gamma"] == 0.99 and model_kwargs["tau"] == 0.005
-        maze = env_id.startswith("sb3_hier/PointUMaze")  # the networks of the measured maze runs
+        medium_dense = env_id == "sb3_hier/PointMaze_MediumDense-v3"
+        maze = env_id.startswith("sb3_hier/PointUMaze") or medium_dense  # the networks of the measured maze runs
         assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64] if maze else [256, 256]}
         assert run["monitor_kwargs"] == {"info_keywords": ("is_success",)}
         if algo.startswith("h"):
@@ -67,7 +68,9 @@ def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
             assert model_kwargs["manager_buffer_size"] == 200_000 and model_kwargs["manager_period"] == 10
         if algo == "hsac":
             assert model_kwargs["ent_coef"] == 0.2
-            assert model_kwargs["manager_gradient_steps"] == 1 and model_kwargs["worker_bootstraps_through_termination"]
+            # HIRO's schedule where it was measured to learn (MediumDense: benchmarks.md §2d; Panda: skipped above)
+            assert model_kwargs["manager_gradient_steps"] == (-1 if medium_dense else 1)
+            assert model_kwargs["worker_bootstraps_through_termination"]
             # uniform sub-goals first only where measured to help: the 2x U-maze (benchmarks.md §2c)
             assert model_kwargs.get("random_subgoal_steps", 0) == (20000 if env_id == "sb3_hier/PointUMaze2x-v0" else 0)
         if algo == "sac":

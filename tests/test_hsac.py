@@ -69,19 +69,29 @@ def test_table1_config_restores_the_seed_settings():
 
 
 def test_zoo_configs_use_hiros_manager_schedule_where_it_was_measured_to_learn():
-    """Lift/Stack: HIRO's schedule (3 of 3 seeds learned Lift, benchmarks.md §3h), and OSC Reach (as fast in steps at
-    half the cost, §3d); the mazes keep the per-env-step one (HIRO's lost the U-maze, §2b)."""
+    """Lift/Stack: HIRO's schedule (3 of 3 seeds learned Lift, benchmarks.md §3h), OSC Reach (as fast in steps at
+    half the cost, §3d) and PointMaze_MediumDense (3 of 3 seeds at 90 % by 195k, §2d); the U-mazes keep the
+    per-env-step one (HIRO's lost the U-maze, §2b)."""
     from sb3_hier.experiments.config import load_config, resolve
 
     schedule = {
         env_id: resolve("hsac", load_config("hsac", env_id))[0]["manager_gradient_steps"]
-        for env_id in ("sb3_hier/PandaLift-v0", "sb3_hier/PandaStack-v0", "sb3_hier/PandaReach-v0", "sb3_hier/PointUMaze-v0")
+        for env_id in (
+            "sb3_hier/PandaLift-v0",
+            "sb3_hier/PandaStack-v0",
+            "sb3_hier/PandaReach-v0",
+            "sb3_hier/PointMaze_MediumDense-v3",
+            "sb3_hier/PointUMaze-v0",
+            "sb3_hier/PointMaze_UMaze-v3",
+        )
     }
     assert schedule == {
         "sb3_hier/PandaLift-v0": -1,
         "sb3_hier/PandaStack-v0": -1,
         "sb3_hier/PandaReach-v0": -1,
+        "sb3_hier/PointMaze_MediumDense-v3": -1,
         "sb3_hier/PointUMaze-v0": 1,
+        "sb3_hier/PointMaze_UMaze-v3": 1,
     }
 
 

@@ -111,6 +111,8 @@ sb3_hier/PointMaze_Medium-v3:
 
 sb3_hier/PointMaze_MediumDense-v3:
   <<: *robotics_maze
+  n_timesteps: !!float 3e5
+  policy_kwargs: "dict(net_arch=[64, 64])"   # as every algorithm's entry here: the networks of the measured runs (benchmarks.md §2d)
 
 sb3_hier/AntMaze_UMaze-v5:
   <<: *robotics_maze

@@ -122,6 +122,10 @@ sb3_hier/PointMaze_Medium-v3:
 
 sb3_hier/PointMaze_MediumDense-v3:
   <<: *robotics_maze
+  n_timesteps: !!float 3e5
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured 300k runs (benchmarks.md §2d)
+  manager_gradient_steps: -1          # HIRO's schedule: 90 % det. at 120k/155k/195k on seeds 0-2, 0.92 at 300k, at flat
+                                      # SAC's wall time (per env step: 125k/not in 150k/75k at 2-3x the cost per step); benchmarks.md §2d
 
 sb3_hier/AntMaze_UMaze-v5:
   <<: *robotics_maze

@@ -84,6 +84,8 @@ sb3_hier/PointMaze_Medium-v3:
 
 sb3_hier/PointMaze_MediumDense-v3:
   <<: *robotics_maze
+  n_timesteps: !!float 3e5
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured 300k runs (benchmarks.md §2d)
 
 sb3_hier/AntMaze_UMaze-v5:
   <<: *robotics_maze
