@@ -473,7 +473,7 @@ def test_readme_dict_example_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code = example.replace("learn(2_000)", "learn(150)")
     tiny = "learning_starts=50, batch_size=16, policy_kwargs=dict(net_arch=[16])"
-    code = code.replace("goal_range=4.0", f"goal_range=4.0, {tiny}")
+    code = code.replace('HierarchicalSAC("MultiInputPolicy", env)', f'HierarchicalSAC("MultiInputPolicy", env, {tiny})')
     assert code != example
     exec(compile(code, "README.md", "exec"), {})
 
