@@ -148,6 +148,10 @@ def test_maze_benchmark_runs_resumes_and_skips_finished_runs(tmp_path):
     rows = [json.loads(line) for line in (tmp_path / "runs" / "sac_0.jsonl").read_text().splitlines()]
     assert [r["timesteps"] for r in rows] == [100, 200, 300, 400]
     assert rows[:3] == [json.loads(line) for line in first]  # continued from 300, not started again
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    buffer = load_from_pkl(tmp_path / "runs" / "sac_0.pkl")
+    assert buffer.buffer_size == 300 and buffer.full  # the size it was made with (--help says so); 400 steps went in
 
 
 def test_repository_config_names_resolve_outside_a_clone(tmp_path, monkeypatch):
