@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-#: HIRO's deceptive U-maze: flat SAC parks at the wall there, the hierarchy goes round (docs/benchmarks.md §2a)
+#: HIRO's deceptive U-maze: flat SAC parks at the wall there, the hierarchy goes round
 DEFAULT_ENV = "sb3_hier/PointUMaze-v0"
 #: the quickstart's budget: HierarchicalSAC passes 90 % deterministic success on the U-maze within it
 QUICKSTART_TIMESTEPS = 15_000

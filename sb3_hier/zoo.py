@@ -8,12 +8,18 @@ rl-zoo3's layout (``-f logs``: ``logs/hsac/sb3_hier-PandaLift-v0_1/``), with ``i
 the config sets ``monitor_kwargs`` (ours do), so ``python -m rl_zoo3.plots.plot_train -a hsac -e
 sb3_hier-PandaLift-v0 -f logs -y success`` plots success rates.
 
+``-conf``/``--conf-file`` may be left out for ``hsac``/``hddpg``: ``train`` then reads the config sb3_hier ships for
+the algorithm (``zoo_configs/<algo>.yml``, found as ``sb3-hier train`` finds it, see
+:func:`sb3_hier.experiments.config.config_file`) instead of rl-zoo3's own ``hyperparams/<algo>.yml``, which has no
+entry for them (:func:`with_default_config`). ``sac``/``ddpg`` stay rl-zoo3's algorithms with rl-zoo3's defaults.
+
 Hyperparameter search samplers (``--optimize``) are registered through :func:`register` as well once the tuning
 module provides them (``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``).
 """
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 from collections.abc import Callable
@@ -73,6 +79,52 @@ def _command(name: str) -> Callable[[], Any]:
         return getattr(importlib.import_module(module), function)
 
 
+class _ArgvError(Exception):
+    """The command line cannot be read here; rl-zoo3's own parser reports it."""
+
+
+class _Peek(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]  # never print or exit: rl-zoo3 reports it
+        raise _ArgvError(message)
+
+
+def _peek(args: list[str]) -> tuple[str | None, str | None, bool]:
+    """``(--algo, --env, whether -conf/--conf-file was given)`` as rl-zoo3's ``train`` parser reads ``args`` (the same
+    option strings, ``--opt=value`` forms and unique prefixes such as ``--conf``); ``(None, None, False)`` when they
+    cannot be read.
+    """
+    parser = _Peek(add_help=False)
+    parser.add_argument("--algo", default=None)
+    parser.add_argument("--env", default=None)
+    parser.add_argument("-conf", "--conf-file", dest="conf_file", default=None)
+    try:
+        known, _ = parser.parse_known_args(args)
+    except _ArgvError:
+        return None, None, False
+    return known.algo, known.env, known.conf_file is not None
+
+
+def with_default_config(args: list[str]) -> list[str]:
+    """rl-zoo3 ``train`` arguments with ``-conf <shipped zoo_configs/<algo>.yml>`` in front when ``--algo`` is one of
+    :data:`ZOO_ALGOS` (or sac/ddpg on an ``sb3_hier/`` env) and no ``-conf``/``--conf-file`` is given; other arguments
+    are returned unchanged.
+
+    The option goes first, so a config file given in any spelling rl-zoo3 accepts still wins (argparse keeps the last
+    value of an option).
+
+    :param args: rl-zoo3's ``train`` arguments (without the command name).
+    :raises ConfigError: when sb3_hier's config of the algorithm cannot be found (a broken install).
+    """
+    algo, env, has_conf = _peek(args)
+    # rl-zoo3's own sac/ddpg files know nothing of sb3_hier's envs: the shipped baselines' entries answer for those
+    ours = algo in ZOO_ALGOS or (algo in ("sac", "ddpg") and str(env).startswith("sb3_hier/"))
+    if not ours or has_conf:
+        return list(args)
+    from sb3_hier.experiments.config import config_file
+
+    return ["-conf", str(config_file(str(algo))), *args]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Register, then run the rl-zoo3 command ``argv[0]`` with ``argv[1:]`` as its command line.
 
@@ -84,15 +136,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"python -m sb3_hier.zoo: got {given}; expected one of {', '.join(COMMANDS)} followed by rl-zoo3's arguments")
         return 2
     from sb3_hier.common.extras import MissingExtraError
+    from sb3_hier.experiments.config import ConfigError
 
     try:
         register()
         run = _command(argv[0])
-    except MissingExtraError as e:
+        args = with_default_config(argv[1:]) if argv[0] == "train" else argv[1:]
+    except (MissingExtraError, ConfigError) as e:
         print(f"python -m sb3_hier.zoo {argv[0]}: error: {e}", file=sys.stderr)
         return 2
     old = sys.argv
-    sys.argv = [f"sb3_hier.zoo {argv[0]}", *argv[1:]]
+    sys.argv = [f"sb3_hier.zoo {argv[0]}", *args]
     try:
         run()
     finally:

@@ -51,53 +51,5 @@ def test_misuse_is_reported():
         buf.record_step(np.zeros((1, 2)), np.zeros((1, 1)), np.zeros(1))
     with pytest.raises(RuntimeError, match="empty"):
         buf.sample(4)
-    with pytest.raises(ValueError, match="manager_buffer_size"):
+    with pytest.raises(ValueError, match=r"manager_kwargs\['buffer_size'\]=0"):
         _buffer(size=0)
-
-
-def test_growing_an_sb3_replay_buffer_keeps_its_transitions_oldest_first():
-    from gymnasium import spaces
-    from stable_baselines3.common.buffers import ReplayBuffer
-
-    from sb3_hier.common.buffers import grow_replay_buffer
-
-    box = spaces.Box(-10, 10, (2,))
-    buf = ReplayBuffer(4, box, spaces.Box(-1, 1, (1,)), n_envs=1)
-    for k in range(6):  # wraps: transitions 2..5 remain
-        buf.add(np.full((1, 2), k), np.full((1, 2), k + 0.5), np.full((1, 1), 0.1 * k), np.array([k]), np.array([False]),
-                [{}])  # fmt: skip
-    assert grow_replay_buffer(buf, 10)
-    assert (buf.buffer_size, buf.pos, buf.full, buf.size()) == (10, 4, False, 4)
-    np.testing.assert_array_equal(buf.observations[:4, 0, 0], [2, 3, 4, 5])
-    np.testing.assert_array_equal(buf.next_observations[:4, 0, 0], [2.5, 3.5, 4.5, 5.5])
-    np.testing.assert_allclose(buf.actions[:4, 0, 0], [0.2, 0.3, 0.4, 0.5])
-    np.testing.assert_array_equal(buf.rewards[:4, 0], [2, 3, 4, 5])
-    buf.add(np.full((1, 2), 6), np.full((1, 2), 6.5), np.zeros((1, 1)), np.array([6]), np.array([False]), [{}])
-    assert buf.observations[4, 0, 0] == 6 and buf.size() == 5
-    # next observations kept in the following row cannot be reordered: the buffer is left as it is
-    act = spaces.Box(-1, 1, (1,))
-    packed = ReplayBuffer(4, box, act, n_envs=1, optimize_memory_usage=True, handle_timeout_termination=False)
-    assert not grow_replay_buffer(packed, 10) and packed.buffer_size == 4
-
-
-def test_growing_an_sb3_dict_replay_buffer_grows_every_observation_key():
-    from gymnasium import spaces
-    from stable_baselines3.common.buffers import DictReplayBuffer
-
-    from sb3_hier.common.buffers import grow_replay_buffer
-
-    obs_space = spaces.Dict({"a": spaces.Box(-10, 10, (2,)), "b": spaces.Box(-10, 10, (1,))})
-    buf = DictReplayBuffer(3, obs_space, spaces.Box(-1, 1, (1,)), n_envs=1)
-
-    def obs(k):
-        return {"a": np.full((1, 2), k), "b": np.full((1, 1), -k)}
-
-    for k in range(5):  # wraps: transitions 2..4 remain
-        buf.add(obs(k), obs(k + 0.5), np.zeros((1, 1)), np.array([k]), np.array([False]), [{}])
-    assert grow_replay_buffer(buf, 8)
-    assert (buf.buffer_size, buf.pos, buf.full) == (8, 3, False)
-    for key, sign in (("a", 1), ("b", -1)):
-        assert buf.observations[key].shape[0] == buf.next_observations[key].shape[0] == 8
-        np.testing.assert_array_equal(buf.observations[key][:3, 0, 0], sign * np.array([2, 3, 4]))
-        np.testing.assert_array_equal(buf.next_observations[key][:3, 0, 0], sign * np.array([2.5, 3.5, 4.5]))
-    np.testing.assert_array_equal(buf.rewards[:3, 0], [2, 3, 4])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 import subprocess
 import sys
 from pathlib import Path
@@ -21,13 +20,12 @@ from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.envs import SuccessInfo
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
 TINY = dict(
     learning_starts=20,
     batch_size=8,
-    manager_batch_size=4,
     buffer_size=2_000,
-    manager_buffer_size=200,
+    manager_kwargs={"batch_size": 4, "buffer_size": 200},
     manager_period=3,
     policy_kwargs=dict(net_arch=[16]),
     seed=0,
@@ -179,55 +177,6 @@ def test_learn_save_load_predict_round_trip(algo, tmp_path):
     assert np.isfinite(mean)
 
 
-@pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
-def test_worker_hidden_dims_take_dict_key_names_and_hide_every_copy_of_the_position(algo, tmp_path):
-    # ToyGoalEnv's flat layout: achieved_goal 0-1, desired_goal 2-3, observation 4-6 = [t, 100 + x, 200 + y]
-    env = ToyGoalEnv(horizon=200)
-    model = algo(
-        "MultiInputPolicy",
-        env,
-        goal_range=0.5,
-        hide_goal_dims_from_worker=True,
-        worker_hidden_dims=["desired_goal", 6, 5],
-        **TINY,
-    )
-    assert model.worker_hidden_dims == [2, 3, 5, 6]
-    np.testing.assert_array_equal(model.policy.hidden_from_worker, [0, 1, 2, 3, 5, 6])
-    model.learn(60)
-    stored = model.replay_buffer.observations[:60, 0]
-    assert np.all(stored[:, [0, 1, 2, 3, 5, 6]] == 0.0) and np.all(model.replay_buffer.next_observations[:60, 0, 5:7] == 0.0)
-    assert np.any(stored[:, 4] != 0.0) and np.any(stored[:, 7:] != 0.0)  # t and the sub-goal stay visible
-    # acting: moving the whole scene (position, its copies and the env's goal) leaves the worker's action unchanged
-    obs = np.array([[0.5, 0.5, 1.5, -2.0, 3.0, 100.5, 200.5], [-9.0, 4.0, 7.0, 7.0, 3.0, 91.0, 204.0]], dtype=np.float32)
-    goal = th.tensor([[0.2, -0.1], [0.2, -0.1]])
-    actions = model.policy.worker_action(th.as_tensor(obs), goal, deterministic=True)
-    th.testing.assert_close(actions[0], actions[1])
-    # relabeling scores candidate goals on the same hidden input (obs ⊕ goal rows differing only in hidden dims)
-    worker_obs = th.as_tensor(np.concatenate([obs, goal.numpy()], axis=1))
-    act = th.tensor([[0.1, -0.2], [0.1, -0.2]])
-    log_likelihood = model._relabel_log_likelihood(worker_obs, act)
-    th.testing.assert_close(log_likelihood[0], log_likelihood[1])
-    model.save(tmp_path / "model")
-    loaded = algo.load(tmp_path / "model", env=env)
-    assert loaded.worker_hidden_dims == [2, 3, 5, 6]
-    np.testing.assert_array_equal(loaded.policy.hidden_from_worker, [0, 1, 2, 3, 5, 6])
-    th.testing.assert_close(loaded.policy.worker_action(th.as_tensor(obs), goal, deterministic=True), actions)
-
-
-def test_worker_hidden_dims_errors_name_the_argument():
-    env = ToyGoalEnv()
-    with pytest.raises(ValueError, match=r"worker_hidden_dims: 'nope' is not an entry.*desired_goal"):
-        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims=["nope"])
-    with pytest.raises(ValueError, match=r"worker_hidden_dims: index 7 is outside.*0\.\.6"):
-        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims=[7])
-    with pytest.raises(TypeError, match=r"worker_hidden_dims: 1.5 is neither"):
-        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims=[1.5])
-    with pytest.raises(TypeError, match=r"worker_hidden_dims='desired_goal': expected a list"):
-        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, worker_hidden_dims="desired_goal")
-    with pytest.raises(ValueError, match=r"policy_kwargs\['worker_hidden_dims'\] is set by the algorithm"):
-        HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, policy_kwargs=dict(worker_hidden_dims=[2]))
-
-
 def test_predict_state_holds_the_achieved_goal():
     env = ToyGoalEnv()
     model = HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, **TINY)
@@ -269,7 +218,8 @@ def test_terminal_observations_are_flattened():
     """At an episode end the next observation stored is the terminal one (t = horizon), not the reset one (t = 0)."""
     horizon = 5
     venv = DummyVecEnv([lambda: ToyGoalEnv(horizon=horizon), lambda: ToyGoalEnv(horizon=horizon)])
-    kwargs = {**TINY, "learning_starts": 100, "worker_bootstraps_through_termination": False}  # dones kept for the check
+    # dones kept for the check
+    kwargs = {**TINY, "learning_starts": 100, "worker_kwargs": {"bootstraps_through_termination": False}}
     model = HierarchicalSAC("MultiInputPolicy", venv, goal_range=0.5, **kwargs).learn(24)
     buffer = model.replay_buffer
     t, next_t = buffer.observations[:12, :, 4], buffer.next_observations[:12, :, 4]
@@ -294,7 +244,7 @@ def test_replay_buffers_round_trip(tmp_path):
     other.learn(20, reset_num_timesteps=False)
 
     box_env = gym.make("sb3_hier/PointMass-v0")
-    with pytest.raises(ValueError, match="size"):
+    with pytest.raises(ValueError, match=r"written for \{'obs_dim': 7.*needs \{'obs_dim': 6"):
         HierarchicalSAC("MlpPolicy", box_env, **{**TINY, "manager_period": 3}).load_replay_buffer(tmp_path / "buffers")
 
 
@@ -373,7 +323,7 @@ def test_configuration_errors_on_dict_envs():
     with pytest.raises(ValueError, match=r"goal_dims=\[7\].*\[0, 6\]"):
         HierarchicalSAC("MultiInputPolicy", env, goal_dims=[7], goal_range=0.5)
     # no goal_spec: goal_range="auto" is inferred from the warm-up (not an error any more)
-    assert HierarchicalSAC("MultiInputPolicy", env, **TINY).goal_range_pending
+    assert HierarchicalSAC("MultiInputPolicy", env, **TINY).goal_box.pending
     no_achieved = _env_with(spaces.Dict({"pos": spaces.Box(-1, 1, shape=(2,)), "vel": spaces.Box(-1, 1, shape=(2,))}))
     with pytest.raises(ValueError, match=r"achieved_goal.*pos: 0-1, vel: 2-3"):
         HierarchicalSAC("MultiInputPolicy", no_achieved, goal_range=0.5)
@@ -400,7 +350,7 @@ def test_multi_input_policy_also_takes_a_box_env():
 
 def test_import_stays_light():
     code = "import sys, sb3_hier; print([m for m in ('gymnasium_robotics', 'mujoco') if m in sys.modules])"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=README.parent)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
     assert out.stdout.strip() == "[]"
 
 
@@ -466,26 +416,14 @@ def test_dense_mazes_run_to_their_time_limit_and_sparse_ones_end_at_the_goal():
         make_robotics_env("PointMaze_UMaze-v3", continuing_task="no")
 
 
-def test_readme_dict_example_runs(tmp_path, monkeypatch):
-    pytest.importorskip("gymnasium_robotics")
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-    example = next(b for b in blocks if "MultiInputPolicy" in b)
-    monkeypatch.chdir(tmp_path)
-    code = example.replace("learn(2_000)", "learn(150)")
-    tiny = "learning_starts=50, batch_size=16, policy_kwargs=dict(net_arch=[16])"
-    code = code.replace('HierarchicalSAC("MultiInputPolicy", env)', f'HierarchicalSAC("MultiInputPolicy", env, {tiny})')
-    assert code != example
-    exec(compile(code, "README.md", "exec"), {})
-
-
 def test_point_maze_with_only_the_policy_name_infers_dims_and_range():
     """A newcomer's call: the dict env, nothing else; goal_dims -> achieved_goal, goal_range inferred from warm-up."""
     pytest.importorskip("gymnasium_robotics")
     model = HierarchicalSAC(
         "MultiInputPolicy", "sb3_hier/PointMaze_UMaze-v3", policy_kwargs=dict(net_arch=[16]), batch_size=16, seed=0
     )
-    assert model.goal_dims.tolist() == [0, 1] and model.goal_range_pending
+    assert model.goal_dims.tolist() == [0, 1] and model.goal_box.pending
     model.learn(model.learning_starts + 20)
-    assert not model.goal_range_pending
+    assert not model.goal_box.pending
     # PointMaze's ball moves at most 0.05 per step (its velocity is clipped at 5, dt 0.01): 0.5 per 10 steps, x2
     np.testing.assert_allclose(model.goal_range, [1.0, 1.0], atol=0.05)

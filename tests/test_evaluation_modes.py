@@ -1,4 +1,4 @@
-"""Evaluation modes, the extra evaluation column, loading older zips, and the maze benchmark's statistics."""
+"""Evaluation modes, the extra evaluation column, and the maze benchmark's statistics."""
 
 import importlib.util
 import json
@@ -63,17 +63,6 @@ def test_evaluation_csv_keeps_the_extra_column(tmp_path):
     assert back[1]["success_rate_stochastic_manager"] == 0.5
     assert math.isnan(back[0]["success_rate_stochastic_manager"])  # a row written before the column existed
     assert [r["timesteps"] for r in back] == [10.0, 20.0]
-
-
-def test_a_zip_with_manager_target_entropy_in_policy_kwargs_still_loads(tmp_path):
-    model = _tiny_hsac()
-    # what models saved before manager_target_entropy became an algorithm argument carry
-    model.policy_kwargs = {**model.policy_kwargs, "manager_target_entropy": -2.0}
-    model.save(tmp_path / "old")
-    loaded = HierarchicalSAC.load(tmp_path / "old")
-    assert loaded.manager_target_entropy == -2.0
-    assert loaded.policy.manager_ent_coef.target_entropy == -2.0
-    assert "manager_target_entropy" not in loaded.policy_kwargs
 
 
 def _maze_benchmark():
@@ -166,30 +155,6 @@ def test_repository_config_names_resolve_outside_a_clone(tmp_path, monkeypatch):
         cfg.config_file("hsac", "elsewhere/hsac.yml")
 
 
-def test_manager_schedule_cost_benchmark_reports_every_schedule_with_the_sb3_ratio():
-    import subprocess
-    import sys
-
-    cmd = [sys.executable, str(ROOT / "benchmarks" / "maze_cost.py"), "--env", MAZE, "--net-arch", "8", "--steps", "5"]
-    proc = subprocess.run(
-        [*cmd, "--repeats", "1", "--manager-batch-sizes", "16", "8"], capture_output=True, text=True, timeout=300, cwd=ROOT
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    result = json.loads(proc.stdout.splitlines()[0])
-    assert set(result["ms_cpu_per_step"]) == {
-        "sac",
-        "hsac-table1-schedule",
-        "hsac",
-        "hsac-relabel-cache",
-        "hsac-manager-batch-16",
-        "hsac-manager-batch-8",
-    }
-    assert all(v > 0 for v in result["ms_cpu_per_step"].values()) and "1.00x SB3 SAC" in proc.stdout
-    # each extra row's model really ran with its own manager batch (not the last size, not the default 128)
-    sizes = result["manager_batch_size"]
-    assert (sizes["hsac-manager-batch-16"], sizes["hsac-manager-batch-8"], sizes["hsac"], sizes["sac"]) == (16, 8, 128, None)
-
-
 def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_variant(tmp_path):
     import shutil
     import subprocess
@@ -214,7 +179,7 @@ def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_varian
         "--warmup",
         "50",
     ]
-    variants = ["--variant", 'cur=current:{"manager_gradient_steps":-1}', "--variant", "base=baseline:{}"]
+    variants = ["--variant", 'cur=current:{"manager_kwargs":{"gradient_steps":-1}}', "--variant", "base=baseline:{}"]
     proc = subprocess.run(
         [sys.executable, script, "--baseline-tree", str(baseline), *tiny, *variants],
         capture_output=True,

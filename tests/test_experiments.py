@@ -13,6 +13,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 
 from sb3_hier import HierarchicalSAC
 from sb3_hier.__main__ import main
+from sb3_hier.common.config import ManagerConfig
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import mean_ci
@@ -26,7 +27,7 @@ REACH = "sb3_hier/PandaReach-v0"
 LIFT = "sb3_hier/PandaLift-v0"
 STACK = "sb3_hier/PandaStack-v0"
 TINY = ["policy_kwargs=dict(net_arch=[16, 16])", "learning_starts=50", "batch_size=16"]
-TINY_H = [*TINY, "manager_batch_size=8", "manager_period=5"]
+TINY_H = [*TINY, "manager_kwargs.batch_size=8", "manager_period=5"]
 EVAL = {"eval_freq": 100, "eval_episodes": 2}
 SHORT = {"horizon": 40}
 
@@ -40,7 +41,7 @@ def _csv(path):
 def swept(tmp_path_factory):
     """hsac and ddpg (noise_type from the config) × seeds 0, 1 on 200 steps, through the sweep."""
     root = tmp_path_factory.mktemp("sweep")
-    rows = sweep(["hsac", "ddpg"], [ENV], [0, 1], root, timesteps=200, hparams=[*TINY, "hsac:manager_batch_size=8"],
+    rows = sweep(["hsac", "ddpg"], [ENV], [0, 1], root, timesteps=200, hparams=[*TINY, "hsac:manager_kwargs.batch_size=8"],
                  env_kwargs=["horizon=40"], train_args=dict(EVAL), verbose=False)  # fmt: skip
     assert [r["status"] for r in rows] == ["finished"] * 4
     return root
@@ -49,67 +50,25 @@ def swept(tmp_path_factory):
 # ---- configuration -------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("algo", sorted(cfg.ALGOS))
-def test_zoo_configs_hold_table1_except_the_measured_departures(algo):
-    for env_id in cfg.registered_env_ids():
-        hp = cfg.load_config(algo, env_id)
-        model_kwargs, run = cfg.resolve(algo, hp, action_dim=7)
-        if env_id in (REACH, LIFT, STACK):
-            continue  # measured settings, pinned by test_reach_configs_share_the_reaching_settings and the Lift test
-        assert model_kwargs["learning_rate"] == 3e-4 and model_kwargs["batch_size"] == 256
-        assert model_kwargs["buffer_size"] == 1_000_000
-        assert model_kwargs["gamma"] == 0.99 and model_kwargs["tau"] == 0.005
-        medium_dense = env_id == "sb3_hier/PointMaze_MediumDense-v3"
-        maze = env_id.startswith("sb3_hier/PointUMaze") or medium_dense  # the networks of the measured maze runs
-        assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64] if maze else [256, 256]}
-        assert run["monitor_kwargs"] == {"info_keywords": ("is_success",)}
-        if algo.startswith("h"):
-            assert model_kwargs["manager_learning_rate"] == 3e-4 and model_kwargs["manager_batch_size"] == 128
-            assert model_kwargs["manager_buffer_size"] == 200_000 and model_kwargs["manager_period"] == 10
-        if algo == "hsac":
-            assert model_kwargs["ent_coef"] == 0.2
-            # HIRO's schedule where it was measured to learn (MediumDense: benchmarks.md §2d; Panda: skipped above)
-            assert model_kwargs["manager_gradient_steps"] == (-1 if medium_dense else 1)
-            assert model_kwargs["worker_bootstraps_through_termination"]
-            # uniform sub-goals first only where measured to help: the 2x U-maze (benchmarks.md §2c)
-            assert model_kwargs.get("random_subgoal_steps", 0) == (20000 if env_id == "sb3_hier/PointUMaze2x-v0" else 0)
-        if algo == "sac":
-            assert model_kwargs["ent_coef"] == "auto"  # a competent baseline; Table 1's 0.2 is zoo_configs/table1/sac.yml
-        table1 = cfg.DEFAULT_CONFIG_DIR / "table1" / f"{algo}.yml"
-        if table1.exists():
-            seed_kwargs, _ = cfg.resolve(algo, cfg.load_config(algo, env_id, table1), action_dim=7)
-            if algo in ("hsac", "sac"):
-                assert seed_kwargs["ent_coef"] == 0.2
-            if algo.startswith("h"):
-                assert seed_kwargs["manager_learning_rate"] == 1e-4 and seed_kwargs["manager_gradient_steps"] == -1
-        if algo == "ddpg":
-            assert model_kwargs["action_noise"]._sigma.tolist() == [0.1] * 7
-        if env_id.startswith("sb3_hier/Panda"):
-            assert run["env_kwargs"] == {"controller": "OSC_POSE"}
-            torque = cfg.resolve(algo, cfg.load_config(algo, env_id, cfg.DEFAULT_CONFIG_DIR / "torque" / f"{algo}.yml"), 8)
-            assert torque[1]["env_kwargs"] == {"controller": "JOINT_TORQUE"}
-            assert {k: v for k, v in torque[0].items() if k != "action_noise"} == {
-                k: v for k, v in model_kwargs.items() if k != "action_noise"
-            }
-
-
 def test_lift_configs_share_the_measured_lift_settings():
-    """Every algorithm gets the same Lift settings (benchmarks.md §3f); the torque files keep the seed's controller."""
+    """Every algorithm gets the same Lift settings; the torque files keep the seed's controller."""
     for algo in sorted(cfg.ALGOS):
         model_kwargs, run = cfg.resolve(algo, cfg.load_config(algo, LIFT), action_dim=4)
-        hand_goals = {"goal_blocks": (("eef_pos", 0.2),)} if algo.startswith("h") else {}  # benchmarks.md §3g
+        hand_goals = {"goal_blocks": (("eef_pos", 0.2),)} if algo.startswith("h") else {}  #
         lift_env = {"controller": "OSC_POSITION", "horizon": 100, "task_kwargs": {"lift_reward": 1.0}}
         assert run["env_kwargs"] == {**lift_env, **hand_goals}
         stack_kwargs, stack_run = cfg.resolve(algo, cfg.load_config(algo, STACK), action_dim=4)
         assert stack_run["env_kwargs"] == {"controller": "OSC_POSITION", "horizon": 150, **hand_goals}
         assert repr(stack_kwargs) == repr(model_kwargs)  # Stack runs at Lift's settings (repr: action-noise objects)
-        lr = 1e-4 if algo == "ddpg" else 1e-3  # DDPG's actor saturated at 1e-3 on Lift (benchmarks.md §3i)
+        lr = 1e-4 if algo == "ddpg" else 1e-3  # DDPG's actor saturated at 1e-3 on Lift
         assert (model_kwargs["learning_rate"], model_kwargs["gamma"], model_kwargs["tau"]) == (lr, 0.98, 0.05)
         assert model_kwargs["policy_kwargs"] == {"net_arch": [256, 256]} and model_kwargs["learning_starts"] == 5000
         if algo.startswith("h"):
-            assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
-            assert model_kwargs["manager_sliding_windows"] is True and model_kwargs["manager_ent_coef_max"] == 0.1
-            assert model_kwargs["worker_env_reward_weight"] == 1.0
+            manager = model_kwargs["manager_kwargs"]
+            assert (manager["learning_rate"], manager["gamma"], manager["tau"]) == (1e-3, 0.95, 0.05)
+            assert manager["sliding_windows"] is True and manager["ent_coef_max"] == 0.1
+            assert manager["gradient_steps"] == -1  # HIRO's schedule
+            assert model_kwargs["worker_kwargs"] == {"bootstraps_through_termination": True, "env_reward_weight": 1.0}
         if algo == "hsac":
             assert model_kwargs["ent_coef"] == "auto_0.01"
         torque = cfg.resolve(algo, cfg.load_config(algo, LIFT, cfg.DEFAULT_CONFIG_DIR / "torque" / f"{algo}.yml"), 8)
@@ -128,17 +87,18 @@ def test_reach_configs_share_the_reaching_settings(folder):
         assert model_kwargs["policy_kwargs"] == {"net_arch": [64, 64]} and model_kwargs["learning_starts"] == 1000
         if algo in ("sac", "hsac"):
             assert model_kwargs["ent_coef"] == ("auto_0.01" if algo == "hsac" else "auto")
-        if algo == "hsac":  # hddpg keeps the env's 0.1 (0.2 measured slower on seed 0, benchmarks.md §3e)
+        if algo == "hsac":  # hddpg keeps the env's 0.1 (0.2 measured slower on seed 0,
             assert model_kwargs["goal_range"] == 0.2
-            # HIRO's manager schedule under OSC (no slower in steps, half the cost per step, §3d); torque: unmeasured
-            assert model_kwargs["manager_gradient_steps"] == (1 if folder else -1)
+            # HIRO's manager schedule under OSC (no slower in steps, half the cost per step); torque: unmeasured
+            assert model_kwargs["manager_kwargs"]["gradient_steps"] == (1 if folder else -1)
         if algo == "hddpg":
             assert "goal_range" not in model_kwargs
-            assert (model_kwargs["manager_learning_rate"], model_kwargs["manager_gamma"]) == (1e-3, 0.95)
-            assert model_kwargs["manager_tau"] == 0.05 and model_kwargs["manager_sliding_windows"] is True
-        if algo.startswith("h"):  # both controllers: the worker also gets the env reward, α bounded (benchmarks.md §3f/§3g)
-            levers = (model_kwargs.get("worker_env_reward_weight"), model_kwargs.get("manager_ent_coef_max"))
-            assert levers == (1.0, 0.1)
+            manager = model_kwargs["manager_kwargs"]
+            assert (manager["learning_rate"], manager["gamma"], manager["tau"]) == (1e-3, 0.95, 0.05)
+            assert manager["sliding_windows"] is True
+        if algo.startswith("h"):  # both controllers: the worker also gets the env reward, α bounded
+            manager, worker = model_kwargs["manager_kwargs"], model_kwargs["worker_kwargs"]
+            assert (worker.get("env_reward_weight"), manager.get("ent_coef_max")) == (1.0, 0.1)
 
 
 def test_config_errors_list_the_valid_choices(tmp_path):
@@ -152,6 +112,26 @@ def test_config_errors_list_the_valid_choices(tmp_path):
         cfg.parse_overrides(["manager_period=5"], "sac")
     with pytest.raises(cfg.ConfigError, match="expected key=value"):
         cfg.parse_overrides(["learning_rate"], "sac")
+    # one option of a level's dict: the option is checked against the level's options
+    with pytest.raises(cfg.ConfigError, match=r"'manager_kwargs\.gama': manager_kwargs has no option 'gama'; valid: .*gamma"):
+        cfg.parse_overrides(["manager_kwargs.gama=0.9"], "hsac")
+    with pytest.raises(cfg.ConfigError, match=r"'worker_kwargs\.gamma': worker_kwargs has no option 'gamma'; valid: .*hind"):
+        cfg.parse_overrides(["worker_kwargs.gamma=0.9"], "hddpg")
+    with pytest.raises(cfg.ConfigError, match=r"unknown hyperparameter 'manager_kwargs\.gamma' for --algo sac"):
+        cfg.parse_overrides(["manager_kwargs.gamma=0.9"], "sac")
+    with pytest.raises(cfg.ConfigError, match=r"unknown hyperparameter 'policy_kwargs\.net_arch'"):
+        cfg.parse_overrides(["policy_kwargs.net_arch=[8]"], "hsac")
+    entry = {"manager_kwargs": {"gamma": 0.95, "tau": 0.05}, "learning_rate": 1e-3}
+    overrides = cfg.parse_overrides(["manager_kwargs.gradient_steps=-1", "worker_kwargs.env_reward_weight=1.0"], "hsac")
+    assert cfg.merge_overrides(entry, overrides) == {
+        "manager_kwargs": {"gamma": 0.95, "tau": 0.05, "gradient_steps": -1},
+        "learning_rate": 1e-3,
+        "worker_kwargs": {"env_reward_weight": 1.0},
+    }
+    assert entry == {"manager_kwargs": {"gamma": 0.95, "tau": 0.05}, "learning_rate": 1e-3}  # not modified
+    # a whole dict replaces the entry's; a dotted option after it merges into the new one
+    whole = cfg.parse_overrides(['manager_kwargs={"gamma": 0.9}', "manager_kwargs.tau=0.5"], "hsac")
+    assert cfg.merge_overrides(entry, whole)["manager_kwargs"] == {"gamma": 0.9, "tau": 0.5}
     assert cfg.parse_overrides(["learning_rate=1e-4", "ent_coef=auto", "train_freq=(1, 'step')"], "sac") == {
         "learning_rate": 1e-4,
         "ent_coef": "auto",
@@ -222,7 +202,8 @@ def test_train_writes_the_run_folder(tmp_path, capsys):
     assert np.load(out / "evaluations.npz")["timesteps"].tolist() == [100, 200]
     resolved = yaml.safe_load((out / "config.yml").read_text())
     assert resolved["hyperparams"]["policy_kwargs"] == {"net_arch": [16, 16]}
-    assert resolved["hyperparams"]["manager_learning_rate"] == 3e-4  # from zoo_configs/hsac.yml
+    assert resolved["hyperparams"]["manager_kwargs"]["learning_rate"] == 3e-4  # from zoo_configs/hsac.yml
+    assert resolved["hyperparams"]["manager_kwargs"]["batch_size"] == 8  # the --hparam, merged into it
     assert resolved["env_kwargs"] == {"horizon": 40} and resolved["seed"] == 3
     assert "--timesteps 200" in (out / "command.txt").read_text()
     run = json.loads((out / "run.json").read_text())
@@ -243,6 +224,30 @@ def test_train_writes_the_run_folder(tmp_path, capsys):
     capsys.readouterr()
     assert main(argv) == 0
     assert "already finished" in capsys.readouterr().out
+
+
+def test_train_merges_a_dotted_manager_option_into_the_zoo_entry(tmp_path):
+    """``--hparam manager_kwargs.gradient_steps=-1`` changes that one option and keeps the entry's other manager
+    options; the model trains with HIRO's schedule (one manager update per manager transition)."""
+    out = tmp_path / "run"
+    res = train("hsac", ENV, out, timesteps=200, hparams=[*TINY, "manager_period=5", "manager_kwargs.gradient_steps=-1"],
+                env_kwargs=SHORT, eval_freq=0, eval_episodes=1)  # fmt: skip
+    zoo_manager = cfg.load_config("hsac", ENV)["manager_kwargs"]
+    assert zoo_manager["gradient_steps"] == 1 and len(zoo_manager) > 3  # the entry sets it, and others
+    # the entry's options, gradient_steps overridden, buffer_size capped at the run's steps (train's cap_buffers)
+    expected = {**zoo_manager, "gradient_steps": -1, "buffer_size": 1000}
+    resolved = yaml.safe_load((out / "config.yml").read_text())
+    assert resolved["hyperparams"]["manager_kwargs"] == expected
+    assert resolved["hyperparams"]["worker_kwargs"] == cfg.load_config("hsac", ENV)["worker_kwargs"]
+    assert resolved["overrides"]["manager_kwargs.gradient_steps"] == -1
+    model = HierarchicalSAC.load(out / "model.zip")
+    assert model.manager_kwargs == expected
+    assert model.manager_config == ManagerConfig.from_kwargs(expected) and model.manager_config.gradient_steps == -1
+    assert (model.manager_config.learning_rate, model.manager_config.ent_coef_learning_rate) == (3e-4, 3e-3)
+    # HIRO's schedule: every one of the 200 / 5 = 40 manager transitions got one update (with the entry's 1 it would
+    # be one per worker training round, 200 - learning_starts = 150)
+    assert res.model.manager_buffer.size() == 40 and res.model._n_manager_updates == 40
+    assert model._n_manager_updates == 40
 
 
 def test_overlap_trains_one_env_in_its_own_process_and_refuses_an_in_process_env(tmp_path):
@@ -288,7 +293,7 @@ def test_resume_after_a_crash_continues_with_the_buffers(tmp_path):
 def test_resume_grows_the_buffers_to_the_new_budget_and_refuses_changed_settings(tmp_path):
     out = tmp_path / "run"
     args = {"env_kwargs": SHORT, "eval_freq": 100, "eval_episodes": 1}
-    first = [*TINY_H, "buffer_size=150", "manager_buffer_size=30"]
+    first = [*TINY_H, "buffer_size=150", "manager_kwargs.buffer_size=30"]
     train("hsac", ENV, out, timesteps=200, hparams=first, **args)
     config = (out / "config.yml").read_text()
     # the checkpoint keeps its own hyperparameters and env: a resume that asks for others would silently ignore them
@@ -298,7 +303,8 @@ def test_resume_grows_the_buffers_to_the_new_budget_and_refuses_changed_settings
         train("hsac", ENV, out, timesteps=400, hparams=first, **{**args, "env_kwargs": {"horizon": 30}})
     assert (out / "config.yml").read_text() == config  # a refused resume rewrites nothing
     # more steps, larger buffers (as train's cap at the run's steps gives): they grow instead of overwriting the oldest
-    res = train("hsac", ENV, out, timesteps=400, hparams=[*TINY_H, "buffer_size=390", "manager_buffer_size=100"], **args)
+    larger = [*TINY_H, "buffer_size=390", "manager_kwargs.buffer_size=100"]
+    res = train("hsac", ENV, out, timesteps=400, hparams=larger, **args)
     worker, manager = res.model.replay_buffer, res.model.manager_buffer
     assert (worker.buffer_size, manager.buffer_size) == (390, 100)
     assert worker.size() == 150 + 200  # kept at the old 150 it would hold 150

@@ -1,4 +1,4 @@
-"""The paper's goal equations against hand-computed values, and the goal configuration's errors."""
+"""The paper's goal equations against hand-computed values, the goal configuration's errors, and the goal box."""
 
 import numpy as np
 import pytest
@@ -6,6 +6,7 @@ import torch as th
 from gymnasium import spaces
 
 from sb3_hier.common.goals import (
+    GoalBox,
     GoalSpec,
     candidate_goals,
     goal_transition,
@@ -119,3 +120,40 @@ def test_dict_observation_space_is_refused_with_a_flatten_hint():
     dict_space = spaces.Dict({"a": spaces.Box(-1, 1, shape=(2,))})
     with pytest.raises(TypeError, match="FlatObservation"):
         resolve_goal_config(dict_space, [0], 1.0)
+
+
+def test_goal_box_holds_dims_and_half_range_as_arrays():
+    box = GoalBox([3, 1], [0.5, 2])
+    assert box.dims.dtype == np.int64 and box.half_range.dtype == np.float32
+    assert box.dims.tolist() == [3, 1] and box.half_range.tolist() == [0.5, 2.0]
+    assert box.dim == 2 and not box.pending
+    assert box.space == spaces.Box(np.array([-0.5, -2.0]), np.array([0.5, 2.0]), dtype=np.float32)
+    # 10 % of the half-range norm: 0.1 · √(0.25 + 4)
+    assert box.default_tolerance() == pytest.approx(0.1 * np.sqrt(4.25))
+    dims, half_range = box.tensors("cpu")
+    assert dims.tolist() == [3, 1] and half_range.tolist() == [0.5, 2.0]
+    assert box.tensors("cpu")[1] is half_range  # made once per device
+
+
+def test_goal_box_set_half_range_ends_pending_and_refreshes_the_tensors():
+    box = GoalBox([0, 2], np.ones(2), pending=True)
+    assert box.pending and box.tensors("cpu")[1].tolist() == [1.0, 1.0]
+    box.set_half_range(np.array([0.25, 4.0]))
+    assert not box.pending and box.half_range.tolist() == [0.25, 4.0]
+    assert box.tensors("cpu")[1].tolist() == [0.25, 4.0]  # not the tensor of the pending range
+    assert box.space.high.tolist() == [0.25, 4.0]
+    for bad in ([1.0], [1.0, 0.0], [1.0, -2.0], [1.0, np.nan]):
+        with pytest.raises(ValueError, match="need 2 positive half-widths"):
+            box.set_half_range(np.array(bad))
+    assert box.half_range.tolist() == [0.25, 4.0]  # a refused range leaves the box as it was
+
+
+def test_goal_box_pickles_its_configuration_only():
+    import pickle
+
+    box = GoalBox([1], [0.5], pending=True)
+    box.tensors("cpu")
+    copy = pickle.loads(pickle.dumps(box))
+    assert copy is not box and copy.dims.tolist() == [1] and copy.half_range.tolist() == [0.5] and copy.pending
+    assert copy._tensors == {}  # tensors are made again on the loading side's device
+    assert "pending=True" in repr(copy) and "dims=[1]" in repr(copy)

@@ -1,8 +1,9 @@
-"""Worker hindsight (``worker_hindsight_fraction``): HER's "future" goals restricted to the manager segment (HAC).
+"""Worker hindsight (``worker_kwargs["hindsight_fraction"]``): HER's "future" goals restricted to the manager segment
+(HAC).
 
 The pure functions are checked on hand-made segments with known numbers; the algorithm tests check the batch the
-worker's update receives, the argument's errors, hidden goal dims, n-step discounts, save/load, and that 0.0 leaves
-the plain algorithm's batch (and random draws) untouched.
+worker's update receives, the option's errors, n-step discounts, save/load, and that 0.0 leaves the plain algorithm's
+batch (and random draws) untouched.
 """
 
 import gymnasium as gym
@@ -167,7 +168,7 @@ def recorded_batches(model):
 
 def is_hindsight_row(model, worker_obs, worker_next_obs):
     """Is (s_i ⊕ g_i, s_{i+1} ⊕ g_{i+1}) a consecutive pair of a stored segment, with s_i + g_i a later state of it?"""
-    buffer, dims, obs_dim = model.manager_buffer, model._goal_dims_np, model._flat_obs.dim
+    buffer, dims, obs_dim = model.manager_buffer, model.goal_box.dims, model._flat_obs.dim
     s, g, s_next = worker_obs[:obs_dim], worker_obs[obs_dim:], worker_next_obs[:obs_dim]
     for row in range(buffer.size()):
         k = buffer.segment_lengths[row]
@@ -181,7 +182,7 @@ def is_hindsight_row(model, worker_obs, worker_next_obs):
 
 @pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
 def test_learn_with_half_the_worker_batch_in_hindsight(algo, kwargs):
-    model = algo("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=0.5, **kwargs)
+    model = algo("MlpPolicy", PlaneEnv(), worker_kwargs={"hindsight_fraction": 0.5}, **kwargs)
     batches = recorded_batches(model)
     model.learn(300)
     assert len(batches) == 300 - kwargs["learning_starts"]
@@ -198,22 +199,9 @@ def test_learn_with_half_the_worker_batch_in_hindsight(algo, kwargs):
     assert all(bool(th.isfinite(p).all()) for p in model.policy.parameters())
 
 
-def test_hidden_goal_dims_are_zero_in_hindsight_rows_too(kwargs):
-    model = HierarchicalSAC(
-        "MlpPolicy", PlaneEnv(), worker_hindsight_fraction=0.5, hide_goal_dims_from_worker=True, **kwargs
-    ).learn(120)
-    batch = model._sample_worker_batch(16)
-    for tensor in (batch.observations, batch.next_observations):
-        hindsight = tensor[8:].numpy()
-        assert np.all(hindsight[:, [0, 2]] == 0.0)  # x and y hidden
-        assert np.any(hindsight[:, 1] != 0.0) and np.any(hindsight[:, 3:] != 0.0)  # t and the goal still there
-    shown = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=0.5, **kwargs).learn(120)
-    assert np.any(shown._sample_worker_batch(16).observations[8:, [0, 2]].numpy() != 0.0)
-
-
 def test_fraction_zero_is_the_plain_batch_with_the_same_random_draws(kwargs, monkeypatch):
     model = HierarchicalSAC("MlpPolicy", PlaneEnv(), **kwargs).learn(100)
-    assert model.worker_hindsight_fraction == 0.0 and model._n_hindsight_rows(16) == 0
+    assert model.worker_config.hindsight_fraction == 0.0 and model._n_hindsight_rows(16) == 0
     np.random.seed(1)
     plain = model.replay_buffer.sample(16)
     after_plain = np.random.randint(2**31)
@@ -226,11 +214,11 @@ def test_fraction_zero_is_the_plain_batch_with_the_same_random_draws(kwargs, mon
 
 
 def test_hindsight_rows_before_the_first_segment_is_stored(kwargs):
-    model = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=0.5, **kwargs)
+    model = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_kwargs={"hindsight_fraction": 0.5}, **kwargs)
     assert model._n_hindsight_rows(16) == 0  # empty manager buffer: the whole batch is regular
     model.learn(60)
     assert model._n_hindsight_rows(16) == 8 and model._n_hindsight_rows(1) == 0  # never the whole batch
-    model.worker_hindsight_fraction = 0.99
+    model.worker_config.hindsight_fraction = 0.99
     assert model._n_hindsight_rows(16) == 15
 
 
@@ -238,7 +226,7 @@ def test_n_step_buffer_hindsight_rows_are_discounted_one_step(kwargs):
     model = HierarchicalSAC(
         "MlpPolicy",
         PlaneEnv(),
-        worker_hindsight_fraction=0.25,
+        worker_kwargs={"hindsight_fraction": 0.25},
         replay_buffer_class=NStepReplayBuffer,
         replay_buffer_kwargs={"n_steps": 3, "gamma": 0.99},
         **kwargs,
@@ -259,20 +247,21 @@ def test_n_step_buffer_hindsight_rows_are_discounted_one_step(kwargs):
         (float("nan"), ValueError),
     ],
 )
-def test_worker_hindsight_fraction_is_checked_at_construction(value, error):
-    with pytest.raises(error, match=r"worker_hindsight_fraction=.*\[0, 1\)"):
-        HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=value)
-    with pytest.raises(error, match="worker_hindsight_fraction"):
-        HierarchicalDDPG("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=value)
-    accepted = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=np.int64(0)).worker_hindsight_fraction
+def test_hindsight_fraction_is_checked_at_construction(value, error):
+    with pytest.raises(error, match=r"worker_kwargs\['hindsight_fraction'\]=.*\[0, 1\)"):
+        HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_kwargs={"hindsight_fraction": value})
+    with pytest.raises(error, match=r"worker_kwargs\['hindsight_fraction'\]"):
+        HierarchicalDDPG("MlpPolicy", PlaneEnv(), worker_kwargs={"hindsight_fraction": value})
+    model = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_kwargs={"hindsight_fraction": np.int64(0)})
+    accepted = model.worker_config.hindsight_fraction
     assert type(accepted) is float and accepted == 0.0
 
 
-def test_worker_hindsight_fraction_survives_save_and_load(kwargs, tmp_path):
-    model = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_hindsight_fraction=0.25, **kwargs).learn(80)
+def test_hindsight_fraction_survives_save_and_load(kwargs, tmp_path):
+    model = HierarchicalSAC("MlpPolicy", PlaneEnv(), worker_kwargs={"hindsight_fraction": 0.25}, **kwargs).learn(80)
     model.save(tmp_path / "m")
     loaded = HierarchicalSAC.load(tmp_path / "m", env=PlaneEnv())
-    assert loaded.worker_hindsight_fraction == 0.25
+    assert loaded.worker_kwargs == {"hindsight_fraction": 0.25} and loaded.worker_config.hindsight_fraction == 0.25
     batches = recorded_batches(loaded)
     loaded.learn(80)  # a fresh manager buffer fills, then a quarter of each batch is hindsight
     assert loaded._n_hindsight_rows(16) == 4 and len(batches) > 0

@@ -1,5 +1,8 @@
 """HierarchicalSAC / HierarchicalDDPG inside SB3: run, save/load, buffers, vector envs, callbacks, logging, errors."""
 
+import dataclasses
+import re
+
 import numpy as np
 import pytest
 import torch as th
@@ -11,7 +14,9 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
-from sb3_hier.common.goals import intrinsic_reward
+from sb3_hier.common.config import ManagerConfig, WorkerConfig
+from sb3_hier.common.goals import GoalBox, intrinsic_reward
+from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 from sb3_hier.common.overlap import CoreSharing, answered_probe
 from sb3_hier.envs.point import PointMassEnv
 
@@ -35,19 +40,29 @@ def test_run(algo, tiny_kwargs):
 def test_defaults_are_table_1_except_the_measured_manager_settings():
     model = HierarchicalSAC("MlpPolicy", ENV_ID)
     assert (model.learning_rate, model.batch_size, model.buffer_size) == (3e-4, 256, 1_000_000)
-    assert (model.manager_batch_size, model.manager_buffer_size) == (128, 200_000)
-    assert model.gamma == model.manager_gamma == 0.99 and model.tau == model.manager_tau == 0.005
+    manager, worker = model.manager_config, model.worker_config
+    assert (manager.batch_size, manager.buffer_size) == (128, 200_000)
+    assert model.manager_buffer.buffer_size == 200_000
+    assert model.gamma == manager.gamma == 0.99 and model.tau == manager.tau == 0.005
     assert model.manager_period == 10
     assert float(model.policy.worker_ent_coef.value()) == pytest.approx(0.2)
     assert not model.policy.worker_ent_coef.learned
     assert model.policy.worker.actor.optimizer.param_groups[0]["lr"] == 3e-4
     assert model.policy.net_arch == [256, 256]
     # the departures from Table 1 / HIRO, each measured in docs/benchmarks.md section 2
-    assert model.manager_learning_rate == 3e-4 and model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 3e-4
-    assert model.manager_gradient_steps == 1
+    assert manager.learning_rate == 3e-4 and model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 3e-4
+    assert manager.gradient_steps == 1
     assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
     assert model.policy.manager_ent_coef.target_entropy == 0.0
-    assert model.worker_bootstraps_through_termination
+    assert float(model.policy.manager_ent_coef.value()) == pytest.approx(0.1) and model.policy.manager_ent_coef.learned
+    assert manager.reward_scale == 0.1 and manager.relabel and manager.relabel_samples == 8
+    assert manager.relabel_threshold is None and not manager.sliding_windows and manager.random_subgoal_steps == 0
+    assert worker.bootstraps_through_termination
+    assert (worker.intrinsic_reward_scale, worker.env_reward_weight, worker.hindsight_fraction) == (1.0, 0.0, 0.0)
+    assert worker.subgoal_tolerance is None and model.subgoal_tolerance() == pytest.approx(0.1 * np.sqrt(8.0))
+    # the user's (absent) dicts are kept as given; the checked options are the dataclasses' defaults
+    assert model.manager_kwargs is None and model.worker_kwargs is None
+    assert manager == ManagerConfig() and worker == WorkerConfig()
     # goal_dims/goal_range="auto" read the point-mass env's spec
     assert model.goal_dims.tolist() == [0, 1] and model.goal_range.tolist() == [2.0, 2.0]
 
@@ -61,38 +76,12 @@ def test_table1_config_restores_the_seed_settings():
     kwargs, _ = resolve("hsac", load_config("hsac", "sb3_hier/PointUMaze-v0", table1))
     kwargs["policy_kwargs"] = {"net_arch": [16]}
     model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointUMaze-v0", **kwargs)
-    assert model.manager_learning_rate == 1e-4 and model.manager_gradient_steps == -1
+    assert model.manager_config.learning_rate == 1e-4 and model.manager_config.gradient_steps == -1
+    assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 1e-4
     assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 1e-4
     assert model.policy.manager_ent_coef.target_entropy == -2.0
-    assert not model.worker_bootstraps_through_termination
+    assert not model.worker_config.bootstraps_through_termination
     assert model.goal_range.tolist() == [3.0, 3.0]
-
-
-def test_zoo_configs_use_hiros_manager_schedule_where_it_was_measured_to_learn():
-    """Lift/Stack: HIRO's schedule (3 of 3 seeds learned Lift, benchmarks.md §3h), OSC Reach (as fast in steps at
-    half the cost, §3d) and PointMaze_MediumDense (3 of 3 seeds at 90 % by 195k, §2d); the U-mazes keep the
-    per-env-step one (HIRO's lost the U-maze, §2b)."""
-    from sb3_hier.experiments.config import load_config, resolve
-
-    schedule = {
-        env_id: resolve("hsac", load_config("hsac", env_id))[0]["manager_gradient_steps"]
-        for env_id in (
-            "sb3_hier/PandaLift-v0",
-            "sb3_hier/PandaStack-v0",
-            "sb3_hier/PandaReach-v0",
-            "sb3_hier/PointMaze_MediumDense-v3",
-            "sb3_hier/PointUMaze-v0",
-            "sb3_hier/PointMaze_UMaze-v3",
-        )
-    }
-    assert schedule == {
-        "sb3_hier/PandaLift-v0": -1,
-        "sb3_hier/PandaStack-v0": -1,
-        "sb3_hier/PandaReach-v0": -1,
-        "sb3_hier/PointMaze_MediumDense-v3": -1,
-        "sb3_hier/PointUMaze-v0": 1,
-        "sb3_hier/PointMaze_UMaze-v3": 1,
-    }
 
 
 def test_worker_transitions_carry_the_intrinsic_reward_and_goal_transition(tiny_kwargs):
@@ -111,7 +100,8 @@ def test_worker_transitions_carry_the_intrinsic_reward_and_goal_transition(tiny_
 
 def test_manager_transitions_sum_scaled_env_rewards_over_c_steps(tiny_kwargs):
     env = _dense_env(horizon=23)  # 23 = 4 × 5 + 3: every episode ends with a short segment
-    model = HierarchicalSAC("MlpPolicy", env, manager_reward_scale=0.5, **{**tiny_kwargs, "learning_starts": 1000})
+    manager_kwargs = {**tiny_kwargs["manager_kwargs"], "reward_scale": 0.5}
+    model = HierarchicalSAC("MlpPolicy", env, **{**tiny_kwargs, "learning_starts": 1000, "manager_kwargs": manager_kwargs})
     model.learn(46)
     mb = model.manager_buffer
     assert mb.size() == 10  # two episodes of 4 full + 1 short segment
@@ -356,19 +346,139 @@ def test_seeded_runs_are_reproducible(tiny_kwargs):
         ({"goal_dims": [0, 1], "goal_range": float("inf")}, ValueError, "goal_range"),
         ({"manager_period": 0}, ValueError, "manager_period"),
         ({"manager_period": 2.5}, TypeError, "manager_period"),
-        ({"manager_batch_size": 0}, ValueError, "manager_batch_size"),
-        ({"manager_gradient_steps": -2}, ValueError, "manager_gradient_steps"),
-        ({"manager_gamma": 1.5}, ValueError, "manager_gamma"),
-        ({"manager_ent_coef": "sometimes"}, ValueError, "manager_ent_coef"),
+        ({"manager_kwargs": {"batch_size": 0}}, ValueError, r"manager_kwargs\['batch_size'\]=0: must be an integer >= 1"),
+        ({"manager_kwargs": {"buffer_size": 0}}, ValueError, r"manager_kwargs\['buffer_size'\]=0"),
+        ({"manager_kwargs": {"gradient_steps": -2}}, ValueError, r"manager_kwargs\['gradient_steps'\]=-2: must be .*-1"),
+        ({"manager_kwargs": {"gradient_steps": 1.5}}, TypeError, r"manager_kwargs\['gradient_steps'\]=1.5"),
+        ({"manager_kwargs": {"gamma": 1.5}}, ValueError, r"manager_kwargs\['gamma'\]=1.5"),
+        ({"manager_kwargs": {"learning_rate": 0.0}}, ValueError, r"manager_kwargs\['learning_rate'\]=0.0"),
+        ({"manager_kwargs": {"ent_coef": "sometimes"}}, ValueError, r"manager_kwargs\['ent_coef'\]='sometimes'"),
+        ({"manager_kwargs": {"sliding_windows": 1}}, TypeError, r"manager_kwargs\['sliding_windows'\]=1: must be True"),
+        ({"manager_kwargs": {"relabel": "yes"}}, TypeError, r"manager_kwargs\['relabel'\]"),
+        ({"manager_kwargs": {"relabel_samples": -1}}, ValueError, r"manager_kwargs\['relabel_samples'\]=-1"),
+        ({"manager_kwargs": {"relabel_threshold": float("nan")}}, ValueError, r"manager_kwargs\['relabel_threshold'\]"),
         ({"ent_coef": -0.1}, ValueError, "ent_coef"),
-        ({"relabel_threshold": float("nan")}, ValueError, "relabel_threshold"),
-        ({"subgoal_tolerance": 0.0}, ValueError, "subgoal_tolerance"),
-        ({"policy_kwargs": {"goal_dims": [0]}}, ValueError, "goal_dims"),
+        ({"worker_kwargs": {"subgoal_tolerance": 0.0}}, ValueError, r"worker_kwargs\['subgoal_tolerance'\]=0.0"),
+        ({"worker_kwargs": {"hindsight_fraction": 1.0}}, ValueError, r"worker_kwargs\['hindsight_fraction'\]=1.0"),
+        ({"worker_kwargs": {"intrinsic_reward_scale": -1.0}}, ValueError, r"worker_kwargs\['intrinsic_reward_scale'\]"),
+        ({"worker_kwargs": {"bootstraps_through_termination": 0}}, TypeError, "bootstraps_through_termination"),
+        ({"policy_kwargs": {"goal_box": None}}, ValueError, r"policy_kwargs\['goal_box'\] is set by the algorithm"),
+        ({"policy_kwargs": {"manager_period": 3}}, ValueError, r"policy_kwargs\['manager_period'\] is set by the algo"),
+        (
+            {"policy_kwargs": {"goal_dims": [0]}},
+            ValueError,
+            r"policy_kwargs\[.goal_dims.\] is set by the algorithm: pass goal_dims=",
+        ),
+        # what a zip of before the regrouping carried in policy_kwargs is refused, not silently taken
+        (
+            {"policy_kwargs": {"manager_target_entropy": -2.0}},
+            ValueError,
+            "manager_target_entropy.* set by the algorithm",
+        ),  # not a policy argument (any more)
     ],
 )
 def test_bad_configuration_is_named(kwargs, error, words):
     with pytest.raises(error, match=words):
         HierarchicalSAC("MlpPolicy", ENV_ID, **kwargs)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+@pytest.mark.parametrize("argument, config", [("manager_kwargs", ManagerConfig), ("worker_kwargs", WorkerConfig)])
+def test_an_unknown_level_option_is_refused_with_the_allowed_keys(algo, argument, config):
+    allowed = [field.name for field in dataclasses.fields(config)]
+    with pytest.raises(ValueError, match=rf"{argument}: unknown option\(s\) \['gama'\]") as info:
+        algo("MlpPolicy", ENV_ID, **{argument: {"gama": 0.9}})
+    assert f"allowed: {allowed}" in str(info.value)
+    # the flat names of before the regrouping are unknown keys too, listed with the others (sorted)
+    with pytest.raises(ValueError, match=rf"\['manager_gamma', 'relabel_max_age'\]; allowed: {re.escape(str(allowed))}"):
+        algo("MlpPolicy", ENV_ID, **{argument: {"relabel_max_age": 10, "manager_gamma": 0.9}})
+
+
+@pytest.mark.parametrize("argument", ["manager_kwargs", "worker_kwargs"])
+@pytest.mark.parametrize("value", [[("gamma", 0.9)], "gamma=0.9", 0.9])
+def test_a_level_option_set_that_is_not_a_dict_is_refused(argument, value):
+    with pytest.raises(TypeError, match=rf"{argument}=.*: must be a dict \(or None\)"):
+        HierarchicalSAC("MlpPolicy", ENV_ID, **{argument: value})
+
+
+@pytest.mark.parametrize("old, new", [("manager_kwargs", "manager_net_kwargs"), ("worker_kwargs", "worker_net_kwargs")])
+def test_the_old_per_level_policy_kwargs_are_refused_naming_the_new_ones(old, new):
+    with pytest.raises(ValueError, match=rf"policy_kwargs\['{old}'\]: .*policy_kwargs\['{new}'\]"):
+        HierarchicalSAC("MlpPolicy", ENV_ID, policy_kwargs={old: {"net_arch": [8]}})
+
+
+def test_per_level_network_overrides_reach_their_level_only(tiny_kwargs):
+    policy_kwargs = {"net_arch": [16, 16], "manager_net_kwargs": {"net_arch": [8]}, "worker_net_kwargs": {"net_arch": [12]}}
+    model = HierarchicalSAC("MlpPolicy", ENV_ID, **{**tiny_kwargs, "policy_kwargs": policy_kwargs})
+    widths = {
+        level: [m.out_features for m in getattr(model.policy, level).actor.latent_pi if isinstance(m, th.nn.Linear)]
+        for level in ("manager", "worker")
+    }
+    assert widths == {"manager": [8], "worker": [12]}
+    plain = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
+    assert [m.out_features for m in plain.policy.manager.actor.latent_pi if isinstance(m, th.nn.Linear)] == [16, 16]
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_level_options_round_trip_through_save_and_load(algo, tiny_kwargs, tmp_path):
+    manager_kwargs = {
+        **tiny_kwargs["manager_kwargs"],
+        "learning_rate": 1e-3,
+        "gamma": 0.95,
+        "tau": 0.05,
+        "gradient_steps": -1,
+        "sliding_windows": True,
+        "ent_coef_max": 0.3,
+        "reward_scale": 0.5,
+        "relabel_samples": 4,
+        "relabel_threshold": -3.0,
+    }
+    worker_kwargs = {"env_reward_weight": 0.5, "subgoal_tolerance": 0.25, "hindsight_fraction": 0.25}
+    model = algo(
+        "MlpPolicy",
+        ENV_ID,
+        manager_kwargs=manager_kwargs,
+        worker_kwargs=worker_kwargs,
+        **{k: v for k, v in tiny_kwargs.items() if k != "manager_kwargs"},
+    )
+    assert model.manager_config != ManagerConfig() and model.worker_config != WorkerConfig()
+    model.learn(120)
+    model.save(tmp_path / "m")
+    loaded = algo.load(tmp_path / "m", env=make_vec_env(ENV_ID, n_envs=1))
+    assert loaded.manager_config == model.manager_config == ManagerConfig.from_kwargs(manager_kwargs)
+    assert loaded.worker_config == model.worker_config == WorkerConfig.from_kwargs(worker_kwargs)
+    assert loaded.manager_kwargs == manager_kwargs and loaded.worker_kwargs == worker_kwargs
+    # what the options set elsewhere follows them: the manager buffer, its optimizers, the logged tolerance
+    assert loaded.manager_buffer.buffer_size == 500
+    assert loaded.policy.manager.actor.optimizer.param_groups[0]["lr"] == 1e-3
+    assert loaded.policy.manager_ent_coef.max_log_value == pytest.approx(np.log(0.3))
+    assert loaded.subgoal_tolerance() == 0.25
+    loaded.learn(60, reset_num_timesteps=False)  # and it trains on them
+    assert loaded._n_manager_updates > model._n_manager_updates
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_the_algorithm_and_its_policy_share_one_goal_box(algo, tiny_kwargs, tmp_path):
+    model = algo("MlpPolicy", ENV_ID, goal_dims=[0, 1], goal_range=[1.5, 0.5], **tiny_kwargs)
+    box = model.goal_box
+    assert isinstance(box, GoalBox) and model.policy.goal_box is box
+    assert box.dims.tolist() == [0, 1] and box.half_range.tolist() == [1.5, 0.5] and not box.pending
+    assert model.goal_dims is box.dims and model.goal_range is box.half_range
+    # goal_dims and goal_range are views of the box, not settable copies
+    with pytest.raises(AttributeError):
+        model.goal_range = np.array([9.0, 9.0])
+    # sub-goals are drawn in the box the policy reads
+    goals = model.policy.manager_goal(th.zeros(64, 6)).detach()
+    assert (goals.abs() <= th.tensor([1.5, 0.5])).all() and (goals[:, 0].abs() > 0.5).any()
+    model.learn(60)
+    model.save(tmp_path / "m")
+    loaded = algo.load(tmp_path / "m", env=make_vec_env(ENV_ID, n_envs=1))
+    assert isinstance(loaded.goal_box, GoalBox) and loaded.policy.goal_box is loaded.goal_box
+    assert loaded.goal_box is not box
+    assert loaded.goal_box.dims.tolist() == [0, 1] and loaded.goal_box.half_range.tolist() == [1.5, 0.5]
+    # one object after load too: a range applied to the algorithm's box is what the policy acts with
+    loaded.goal_box.set_half_range(np.array([0.25, 0.25]))
+    assert loaded.policy.goal_range_t.tolist() == [0.25, 0.25]
 
 
 def test_non_box_spaces_are_refused():
@@ -410,7 +520,7 @@ def test_vec_normalize_is_refused_with_a_reason(tiny_kwargs):
         model.learn(10)
 
 
-def test_overlap_runs_the_same_updates_between_step_async_and_step_wait(tiny_kwargs):
+def test_overlap_runs_the_same_updates_between_step_async_and_step_wait(tiny_kwargs, monkeypatch):
     calls = []
 
     class Recording(DummyVecEnv):
@@ -424,13 +534,14 @@ def test_overlap_runs_the_same_updates_between_step_async_and_step_wait(tiny_kwa
 
     plain = HierarchicalSAC("MlpPolicy", DummyVecEnv([_dense_env]), **tiny_kwargs).learn(200)
     model = HierarchicalSAC("MlpPolicy", Recording([_dense_env]), overlap_updates_with_env=True, **tiny_kwargs)
-    original = model._train
+    original = HierarchicalOffPolicyAlgorithm.train
 
-    def recorded_train(*args, **kwargs):
-        calls.append("train")
-        return original(*args, **kwargs)
+    def recorded_train(self, *args, **kwargs):
+        if self is model:
+            calls.append("train")
+        return original(self, *args, **kwargs)
 
-    model._train = recorded_train
+    monkeypatch.setattr(HierarchicalOffPolicyAlgorithm, "train", recorded_train)
     model.learn(200)
     # the same number of worker and manager updates as without overlap
     assert model._n_updates == plain._n_updates and model._n_manager_updates == plain._n_manager_updates
@@ -448,17 +559,32 @@ def test_overlap_runs_the_same_updates_between_step_async_and_step_wait(tiny_kwa
 def test_core_sharing_uses_one_thread_until_the_env_process_answers():
     threads = th.get_num_threads()
     answered = [False]
+    network = th.nn.Sequential(th.nn.Linear(2, 2), th.nn.ReLU(), th.nn.Linear(2, 1))
     th.set_num_threads(2)
     try:
-        sharing = CoreSharing(lambda: answered[0])
-        assert th.get_num_threads() == 1  # the env process has the other core
-        sharing.poll()
-        assert th.get_num_threads() == 1  # still computing
-        answered[0] = True
-        sharing.poll()
-        assert th.get_num_threads() == 2  # its answer is in the pipe: both cores back to the update
-        CoreSharing(lambda: True)  # an env that answered before the round: nothing to share
+        with CoreSharing(lambda: answered[0], network) as sharing:
+            assert th.get_num_threads() == 1  # the env process has the other core
+            sharing.poll()
+            assert th.get_num_threads() == 1  # still computing
+            network(th.zeros(1, 2))  # the layers' forward hooks poll: nothing answered yet
+            assert th.get_num_threads() == 1
+            answered[0] = True
+            network(th.zeros(1, 2))  # a forward pass notices the answer: both cores back to the update
+            assert th.get_num_threads() == 2
         assert th.get_num_threads() == 2
+        assert all(not layer._forward_hooks for layer in network if isinstance(layer, th.nn.Linear))  # hooks removed
+        answered[0] = False
+        with CoreSharing(lambda: answered[0], network):
+            assert th.get_num_threads() == 1
+        assert th.get_num_threads() == 2  # leaving the block before the answer gives the threads back
+        assert all(not layer._forward_hooks for layer in network if isinstance(layer, th.nn.Linear))
+        with CoreSharing(lambda: True, network):  # an env that answered before the round: nothing to share
+            assert th.get_num_threads() == 2
+            assert all(not layer._forward_hooks for layer in network if isinstance(layer, th.nn.Linear))
+        th.set_num_threads(1)
+        with CoreSharing(lambda: False, network):  # one thread to begin with: nothing to share either
+            assert th.get_num_threads() == 1
+        assert th.get_num_threads() == 1
     finally:
         th.set_num_threads(threads)
 
@@ -483,8 +609,10 @@ def test_overlap_with_subproc_env_shares_cores_and_restores_threads(tiny_kwargs,
         env.close()
     finally:
         th.set_num_threads(threads)
-    # polls happened inside rounds, between phases of each SAC step
-    assert len(seen) > 2 * (120 - tiny_kwargs["learning_starts"])
+    # polls happened inside rounds (the layers' forward hooks), each while the round had one thread, and the hooks
+    # are gone once the rounds are over
+    assert seen and set(seen) == {1}
+    assert all(not m._forward_hooks for m in model.policy.modules() if isinstance(m, th.nn.Linear))
     assert answered_probe(DummyVecEnv([_dense_env])) is None
 
 

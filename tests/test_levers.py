@@ -1,5 +1,6 @@
 """The HIRO levers, each pinned so that the test fails on the behaviour before it: worker bootstrapping through env
-termination, early re-planning, hidden goal dims (ZERO_OBS), the manager's own α learning rate, the health signal."""
+termination, the manager's clock shared by training and predict, the manager's own α learning rate and bound, the
+health signal, goal_range="auto" inference and random sub-goal steps."""
 
 import gymnasium as gym
 import numpy as np
@@ -8,7 +9,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.logger import configure
 
-from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+from sb3_hier import HierarchicalSAC
 
 
 class LineEnv(gym.Env):
@@ -35,7 +36,10 @@ class LineEnv(gym.Env):
 @pytest.mark.parametrize("bootstrap", [False, True])
 def test_worker_bootstraps_through_env_termination_only_when_asked(tiny_kwargs, bootstrap):
     model = HierarchicalSAC(
-        "MlpPolicy", LineEnv(), worker_bootstraps_through_termination=bootstrap, **{**tiny_kwargs, "learning_starts": 100}
+        "MlpPolicy",
+        LineEnv(),
+        worker_kwargs={"bootstraps_through_termination": bootstrap},
+        **{**tiny_kwargs, "learning_starts": 100},
     )
     model.learn(35)  # 5 episodes of 7 steps, each ending in a real termination
     worker_dones = model.replay_buffer.dones[:35, 0]
@@ -45,44 +49,13 @@ def test_worker_bootstraps_through_env_termination_only_when_asked(tiny_kwargs, 
     assert float(manager.dones.sum()) == 5
 
 
-def test_replan_when_the_subgoal_is_reached_in_training_and_predict(tiny_kwargs):
-    model = HierarchicalSAC(
-        "MlpPolicy",
-        LineEnv(length=1000),
-        replan_on_subgoal_reached=True,
-        subgoal_tolerance=0.3,
-        **{**tiny_kwargs, "manager_period": 50, "learning_starts": 10_000},
-    )
-    model.learn(200)
-    lengths = model.manager_buffer.segment_lengths[: model.manager_buffer.size()]
-    rows = np.arange(model.manager_buffer.size())
-    data = model.manager_buffer.get(rows)
-    # every segment that ended before c steps ended because the worker had (nearly) reached its goal
-    left = (data.observations[:, 0] + data.goals[:, 0] - data.next_observations[:, 0]).abs().numpy()
-    short = lengths < 50
-    assert short.any()
-    assert np.all(left[short] <= 0.3 + 1e-5)
-
-    # predict: the same rule; a goal that is (almost) reached makes the manager act at the next step
-    policy = model.policy
-    obs = np.array([[0.0, 0.0]], dtype=np.float32)
-    _, state = model.predict(obs, episode_start=np.array([True]), deterministic=True)
-    goal = state[1][0, 0]
-    reached = np.array([[goal - 0.1, 1.0]], dtype=np.float32)  # moved to within 0.1 of the target
-    _, state2 = model.predict(reached, state=state, episode_start=np.array([False]), deterministic=True)
-    assert state2[2][0] == 1  # the manager acted: its clock restarted
-    far = np.array([[goal + 5.0, 1.0]], dtype=np.float32)
-    _, state3 = model.predict(far, state=state, episode_start=np.array([False]), deterministic=True)
-    assert state3[2][0] == 2
-    assert policy.replan_tolerance == pytest.approx(0.3)
-
-
-@pytest.mark.parametrize("manager_period, replan", [(50, True), (2, True), (4, False)])
-def test_training_and_predict_share_the_managers_clock(tiny_kwargs, manager_period, replan):
-    """With the same (stubbed) manager and worker, training's segments and predict's goal changes coincide."""
+@pytest.mark.parametrize("manager_period, expected", [(50, [7] * 3), (2, [2, 2, 2, 1] * 3), (4, [4, 3] * 3)])
+def test_training_and_predict_share_the_managers_clock(tiny_kwargs, manager_period, expected):
+    """With the same (stubbed) manager and worker, training's segments and predict's goal changes coincide: every c
+    steps and at every episode start (episodes terminate after 7 steps), whether the sub-goal is reached or not."""
     kwargs = {**tiny_kwargs, "manager_period": manager_period, "learning_starts": 0, "gradient_steps": 0}
-    model = HierarchicalSAC("MlpPolicy", LineEnv(length=7), replan_on_subgoal_reached=replan, subgoal_tolerance=0.3, **kwargs)
-    # goal +0.9 in x, 0.25 per step: the sub-goal is within 0.3 after 3 steps; episodes terminate after 7 steps
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=7), **kwargs)
+    # goal +0.9 in x, 0.25 per step: the sub-goal is (nearly) reached after 3-4 steps, which changes nothing
     model.policy.manager_goal = lambda obs, deterministic=False: th.full((len(obs), 1), 0.9)
     model.policy.worker_action = lambda obs, goal, deterministic=False: th.full((len(obs), 1), 0.25)
     model.learn(21)
@@ -101,79 +74,47 @@ def test_training_and_predict_share_the_managers_clock(tiny_kwargs, manager_peri
     # a segment ends where the next step starts a new goal (steps since the decision back to 1), or at the end
     ends = [i for i in range(1, len(steps)) if steps[i] == 1] + [len(steps)]
     acting = [steps[end - 1] for end in ends]
-    expected = {(50, True): [3, 3, 1] * 3, (2, True): [2, 2, 2, 1] * 3, (4, False): [4, 3] * 3}
-    assert training == acting == expected[manager_period, replan]
+    assert training == acting == expected
 
 
-def test_without_replanning_segments_are_c_steps(tiny_kwargs):
+def test_segments_are_c_steps_in_long_episodes(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **{**tiny_kwargs, "manager_period": 5})
     model.learn(100)
     assert set(model.manager_buffer.segment_lengths[: model.manager_buffer.size()].tolist()) == {5}
 
 
-@pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
-def test_hidden_goal_dims_are_zero_in_the_worker_input_everywhere(algo, tiny_kwargs):
-    model = algo("MlpPolicy", LineEnv(length=1000), hide_goal_dims_from_worker=True, **tiny_kwargs)
-    model.learn(120)
-    stored = model.replay_buffer.observations[:120, 0]
-    assert np.all(stored[:, 0] == 0.0) and np.all(model.replay_buffer.next_observations[:120, 0, 0] == 0.0)
-    assert np.any(stored[:, 1] != 0.0)  # the other dims and the goal are still there
-    # acting: the absolute x no longer changes the worker's action
-    obs = th.tensor([[0.0, 3.0], [50.0, 3.0]])
-    goal = th.tensor([[0.5], [0.5]])
-    actions = model.policy.worker_action(obs, goal, deterministic=True)
-    th.testing.assert_close(actions[0], actions[1])
-    # relabeling scores candidates on the same hidden input
-    worker_obs = th.tensor([[7.0, 1.0, 0.5]])
-    hidden = th.tensor([[0.0, 1.0, 0.5]])
-    act = th.tensor([[0.1]])
-    th.testing.assert_close(model._relabel_log_likelihood(worker_obs, act), model._relabel_log_likelihood(hidden, act))
-
-
-def test_goal_dims_are_visible_by_default(tiny_kwargs):
-    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **tiny_kwargs)
-    model.learn(60)
-    assert np.any(model.replay_buffer.observations[:60, 0, 0] != 0.0)
+def _manager(tiny_kwargs, **options):
+    """``manager_kwargs`` of the tiny fixture with ``options`` merged in."""
+    return {**tiny_kwargs, "manager_kwargs": {**tiny_kwargs["manager_kwargs"], **options}}
 
 
 def test_manager_entropy_coefficient_has_its_own_learning_rate(tiny_kwargs):
-    model = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=3e-3, **tiny_kwargs)
-    assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
+    model = HierarchicalSAC("MlpPolicy", LineEnv(), **_manager(tiny_kwargs, ent_coef_learning_rate=1e-2))
+    assert model.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 1e-2
     assert model.policy.manager.actor.optimizer.param_groups[0]["lr"] == 3e-4
     default = HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs)
     assert default.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-3
-    follows = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=None, **tiny_kwargs)
+    follows = HierarchicalSAC("MlpPolicy", LineEnv(), **_manager(tiny_kwargs, ent_coef_learning_rate=None))
     assert follows.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 3e-4  # None: the manager's lr
-    with pytest.raises(ValueError, match="manager_ent_coef_learning_rate"):
-        HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_learning_rate=0.0)
-    with pytest.raises(TypeError, match="replan_on_subgoal_reached"):
-        HierarchicalSAC("MlpPolicy", LineEnv(), replan_on_subgoal_reached="yes")
+    own_lr = HierarchicalSAC("MlpPolicy", LineEnv(), **_manager(tiny_kwargs, ent_coef_learning_rate=None, learning_rate=1e-3))
+    assert own_lr.policy.manager_ent_coef.optimizer.param_groups[0]["lr"] == 1e-3  # the manager's, not the worker's
+    with pytest.raises(ValueError, match=r"manager_kwargs\['ent_coef_learning_rate'\]=0.0"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_kwargs={"ent_coef_learning_rate": 0.0})
 
 
 def test_manager_entropy_coefficient_bound_reaches_the_policy_and_survives_load(tiny_kwargs, tmp_path):
-    model = HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_max=0.15, **tiny_kwargs)
+    model = HierarchicalSAC("MlpPolicy", LineEnv(), **_manager(tiny_kwargs, ent_coef_max=0.15))
     assert model.policy.manager_ent_coef.max_log_value == pytest.approx(np.log(0.15))
     model.learn(60)
     model.save(tmp_path / "m")
     loaded = HierarchicalSAC.load(tmp_path / "m", env=LineEnv())
-    assert loaded.manager_ent_coef_max == 0.15
+    assert loaded.manager_config.ent_coef_max == 0.15 and loaded.manager_kwargs["ent_coef_max"] == 0.15
     assert loaded.policy.manager_ent_coef.max_log_value == pytest.approx(np.log(0.15))
     assert HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs).policy.manager_ent_coef.max_log_value is None
-    with pytest.raises(ValueError, match="manager_ent_coef_max"):
-        HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef_max=-1.0)
-    with pytest.raises(ValueError, match="manager_ent_coef_max=0.5 bounds a learned α"):
-        HierarchicalSAC("MlpPolicy", LineEnv(), manager_ent_coef=0.2, manager_ent_coef_max=0.5)
-
-
-def test_saved_levers_survive_load(tiny_kwargs, tmp_path):
-    model = HierarchicalSAC(
-        "MlpPolicy", LineEnv(), hide_goal_dims_from_worker=True, replan_on_subgoal_reached=True, **tiny_kwargs
-    )
-    model.learn(60)
-    model.save(tmp_path / "m")
-    loaded = HierarchicalSAC.load(tmp_path / "m", env=LineEnv())
-    assert loaded.policy.hide_goal_dims and loaded.policy.replan_tolerance == model.policy.replan_tolerance
-    assert loaded.hide_goal_dims_from_worker and loaded.replan_on_subgoal_reached
+    with pytest.raises(ValueError, match=r"manager_kwargs\['ent_coef_max'\]=-1.0"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_kwargs={"ent_coef_max": -1.0})
+    with pytest.raises(ValueError, match="bounds a learned α"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_kwargs={"ent_coef": 0.2, "ent_coef_max": 0.5})
 
 
 def test_subgoal_remaining_is_the_missing_fraction_of_the_asked_change(tiny_kwargs):
@@ -183,7 +124,8 @@ def test_subgoal_remaining_is_the_missing_fraction_of_the_asked_change(tiny_kwar
     data = model.manager_buffer.get(np.arange(model.manager_buffer.size()))
     asked = data.goals[:, 0].abs().numpy()
     left = (data.observations[:, 0] + data.goals[:, 0] - data.next_observations[:, 0]).abs().numpy()
-    keep = asked > model.subgoal_tolerance
+    keep = asked > model.subgoal_tolerance()
+    assert keep.any() and not keep.all()  # both kinds of goals occur: the small ones are skipped
     expected = np.mean(left[keep] / asked[keep])
     assert np.mean(list(model._subgoal_remaining_buffer)) == pytest.approx(expected, rel=1e-4)
 
@@ -213,10 +155,15 @@ def test_infer_goal_range_is_the_quantile_of_the_change_and_refuses_still_dims()
 def test_goal_range_auto_without_spec_is_inferred_from_committed_warmup_actions(tiny_kwargs, tmp_path):
     kwargs = {**tiny_kwargs, "learning_starts": 20}
     model = HierarchicalSAC("MlpPolicy", NoSpecLine(), goal_dims=[0], **kwargs)  # goal_range defaults to "auto"
-    assert model.goal_range_pending
+    box = model.goal_box
+    assert box.pending and box.half_range.tolist() == [1.0]  # unit half-widths until measured
+    assert model.policy.goal_box is box  # one goal box, owned with the algorithm
+    assert model.policy.goal_range_t.tolist() == [1.0]  # (the policy's tensor of the pending range is made here)
     assert model.learning_starts == model.GOAL_RANGE_WARMUP_SEGMENTS * model.manager_period  # warm-up extended
     model.learn(model.learning_starts + 10)
-    assert not model.goal_range_pending
+    assert not box.pending
+    # the measured range was applied to the same object, so the policy sees it, not a copy of the pending one
+    assert model.goal_box is box and model.policy.goal_box is box
     buf = model.manager_buffer
     warm = np.arange(model.GOAL_RANGE_WARMUP_SEGMENTS)
     # each warm-up segment held one action for its c steps
@@ -225,26 +172,31 @@ def test_goal_range_auto_without_spec_is_inferred_from_committed_warmup_actions(
     changes = buf.next_observations[warm, :1] - buf.observations[warm, :1]
     expected = 2.0 * np.quantile(np.abs(changes), 0.99, axis=0)
     np.testing.assert_allclose(model.goal_range, expected, rtol=1e-5)
+    np.testing.assert_allclose(box.half_range, expected, rtol=1e-5)
     # a held action of at most 1 moves x by at most 0.5 per step: the range is twice what c steps can reach
     reach = 0.5 * model.manager_period
     assert 2 * 0.8 * reach < model.goal_range[0] <= 2 * reach + 1e-5
     np.testing.assert_allclose(model.policy.goal_range_t.numpy(), expected, rtol=1e-5)
-    assert model.subgoal_tolerance == pytest.approx(0.1 * float(expected[0]), rel=1e-5)
+    assert model.subgoal_tolerance() == pytest.approx(0.1 * float(expected[0]), rel=1e-5)
     model.save(tmp_path / "m")
     loaded = HierarchicalSAC.load(tmp_path / "m", env=NoSpecLine())
-    assert not loaded.goal_range_pending
+    assert not loaded.goal_box.pending
+    assert loaded.policy.goal_box is loaded.goal_box
+    np.testing.assert_allclose(loaded.goal_range, expected, rtol=1e-5)
     np.testing.assert_allclose(loaded.policy.goal_range_t.numpy(), expected, rtol=1e-5)
+    assert loaded.learning_starts == model.learning_starts
 
 
 def test_goal_range_from_the_spec_is_not_inferred(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", LineEnv(), **tiny_kwargs)
-    assert not model.goal_range_pending and model.goal_range.tolist() == [1.0]
+    assert not model.goal_box.pending and model.goal_range.tolist() == [1.0]
+    assert model.policy.goal_box is model.goal_box
     assert model.learning_starts == tiny_kwargs["learning_starts"]
 
 
 def test_random_subgoal_steps_keep_the_manager_uniform_while_both_levels_train(tiny_kwargs, monkeypatch):
     kwargs = {**tiny_kwargs, "learning_starts": 50}
-    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), random_subgoal_steps=150, **kwargs)
+    model = HierarchicalSAC("MlpPolicy", LineEnv(length=1000), **_manager(kwargs, random_subgoal_steps=150))
     calls = []
     original = model.policy.manager_goal
     monkeypatch.setattr(model.policy, "manager_goal", lambda *a, **k: calls.append(model.num_timesteps) or original(*a, **k))
@@ -253,5 +205,5 @@ def test_random_subgoal_steps_keep_the_manager_uniform_while_both_levels_train(t
     assert model._n_updates > 0 and model._n_manager_updates > 0  # but both levels trained from learning_starts
     model.learn(50, reset_num_timesteps=False)
     assert calls and min(calls) >= 150
-    with pytest.raises(ValueError, match="random_subgoal_steps"):
-        HierarchicalSAC("MlpPolicy", LineEnv(), random_subgoal_steps=-1)
+    with pytest.raises(ValueError, match=r"manager_kwargs\['random_subgoal_steps'\]=-1"):
+        HierarchicalSAC("MlpPolicy", LineEnv(), manager_kwargs={"random_subgoal_steps": -1})

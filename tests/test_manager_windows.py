@@ -1,12 +1,11 @@
-"""Manager sliding windows (``manager_sliding_windows``): c-step windows that start at every env step.
+"""Manager sliding windows (``manager_kwargs["sliding_windows"]``): c-step windows that start at every env step.
 
 The buffer tests drive a :class:`ManagerSegmentBuffer` through a scripted timeline whose observations name their env
 step, so every window can be rebuilt by hand from the timeline (not from the buffer's layout) and compared field by
-field. The algorithm tests check the flag's wiring, its errors, save/load, and that the windows of a real run carry
+field. The algorithm tests check the option's wiring, its errors, save/load, and that the windows of a real run carry
 the goals the worker really saw.
 """
 
-import pickle
 from collections import Counter
 from dataclasses import dataclass
 
@@ -298,47 +297,32 @@ def test_sample_windows_draws_a_row_then_an_offset_in_it():
     }
 
 
-def test_a_buffer_pickled_before_windows_existed_loads_and_samples_offset_zero():
-    buf, _ = scripted_buffer()
-    state_ = buf.__dict__.copy()
-    for name in ("segment_rewards", "next_row", "row_serials", "next_serials", "_serial", "_pending_step_rewards"):
-        del state_[name]
-    state_.pop("_last_row"), state_.pop("_last_serial")
-    old = ManagerSegmentBuffer.__new__(ManagerSegmentBuffer)
-    old.__setstate__(pickle.loads(pickle.dumps(state_)))
-    n = old.size()
-    np.random.seed(0)
-    sampled = old.sample_windows(64, DIMS)  # every old row: j = 0, the stored transition
-    np.random.seed(0)
-    rows = np.random.randint(0, n, size=64)
-    assert th.equal(sampled.rewards, old.get(rows).rewards)
-    with pytest.raises(ValueError, match="per-step rewards"):
-        old.get_windows(np.array([0]), np.array([1]), DIMS)
-    run_script(old, 6, [{}, {}])  # new rows get rewards and links again
-    assert old.size() == n + 4 and old.next_rows(np.array([n])).tolist() == [n + 2]
-
-
 # ---------------------------------------------------------------------- (e) the algorithm
+def with_windows(tiny_kwargs: dict) -> dict:
+    """``tiny_kwargs`` with sliding windows added to its manager options."""
+    return {**tiny_kwargs, "manager_kwargs": {**tiny_kwargs["manager_kwargs"], "sliding_windows": True}}
+
+
 @pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
-def test_the_manager_trains_on_windows_and_the_flag_survives_save_and_load(algo, tiny_kwargs, tmp_path):
-    model = algo("MlpPolicy", ENV_ID, manager_sliding_windows=True, **tiny_kwargs)
+def test_the_manager_trains_on_windows_and_the_option_survives_save_and_load(algo, tiny_kwargs, tmp_path):
+    model = algo("MlpPolicy", ENV_ID, **with_windows(tiny_kwargs))
     calls = []
     window_starts = model.manager_buffer.sample_window_starts
     model.manager_buffer.sample_window_starts = lambda *args: calls.append(args) or window_starts(*args)  # type: ignore[method-assign]
     model.manager_buffer.get = None  # type: ignore[assignment]  # the plain transitions must not be read
     model.learn(300)
     assert model._n_manager_updates > 0 and len(calls) == model._n_manager_updates
-    assert calls[0][0] == model.manager_batch_size
+    assert calls[0][0] == model.manager_config.batch_size == 8
     model.save(tmp_path / "m")
     loaded = algo.load(tmp_path / "m", env=make_vec_env(ENV_ID, n_envs=1))
-    assert loaded.manager_sliding_windows is True
+    assert loaded.manager_config.sliding_windows is True and loaded.manager_kwargs["sliding_windows"] is True
     loaded.learn(100, reset_num_timesteps=False)
     assert loaded._n_manager_updates > model._n_manager_updates
 
 
 def test_off_by_default_the_plain_sampler_runs(tiny_kwargs):
     model = HierarchicalSAC("MlpPolicy", ENV_ID, **tiny_kwargs)
-    assert model.manager_sliding_windows is False
+    assert model.manager_config.sliding_windows is False
     model.manager_buffer.sample_window_starts = None  # type: ignore[assignment]
     model.manager_buffer.get_windows = None  # type: ignore[assignment]
     model.learn(150)
@@ -349,7 +333,7 @@ def test_windows_of_a_real_run_carry_the_goals_the_worker_saw(tiny_kwargs):
     """With two envs and short episodes: links join consecutive segments of one env, and a window's goal is the
     worker's goal at its first step (read back from the worker's buffer, which stores obs ⊕ goal)."""
     env = make_vec_env(PointMassEnv, n_envs=2, env_kwargs={"horizon": 23})
-    model = HierarchicalSAC("MlpPolicy", env, manager_sliding_windows=True, replan_on_subgoal_reached=True, **tiny_kwargs)
+    model = HierarchicalSAC("MlpPolicy", env, **with_windows(tiny_kwargs))
     model.learn(400)
     buf, obs_dim = model.manager_buffer, model.manager_buffer.obs_dim
     rows = np.arange(buf.size())
@@ -364,7 +348,7 @@ def test_windows_of_a_real_run_carry_the_goals_the_worker_saw(tiny_kwargs):
     unique = {key for key, count in Counter(keys).items() if count == 1}
     goal_of = {key: row[obs_dim:] for key, row in zip(keys, seen)}
     offsets = np.random.default_rng(0).integers(0, buf.segment_lengths[rows])
-    windows = buf.get_windows(rows, offsets, model._goal_dims_np)
+    windows = buf.get_windows(rows, offsets, model.goal_box.dims)
     checked = 0
     for n in np.flatnonzero(offsets > 0):
         key = windows.observations[n].numpy().tobytes()
@@ -374,13 +358,13 @@ def test_windows_of_a_real_run_carry_the_goals_the_worker_saw(tiny_kwargs):
     assert checked > 0.9 * np.sum(offsets > 0) > 20
 
 
-# ---------------------------------------------------------------------- (f) the argument's check
+# ---------------------------------------------------------------------- (f) the option's check
 @pytest.mark.parametrize("value", [1, 0, "True", None, 1.0])
 @pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
-def test_a_non_bool_is_refused_naming_the_argument(algo, value):
-    with pytest.raises(TypeError, match="manager_sliding_windows"):
-        algo("MlpPolicy", ENV_ID, manager_sliding_windows=value)
-    assert algo("MlpPolicy", ENV_ID, manager_sliding_windows=np.bool_(True)).manager_sliding_windows
+def test_a_non_bool_is_refused_naming_the_option(algo, value):
+    with pytest.raises(TypeError, match=r"manager_kwargs\['sliding_windows'\]=.*True or False"):
+        algo("MlpPolicy", ENV_ID, manager_kwargs={"sliding_windows": value})
+    assert algo("MlpPolicy", ENV_ID, manager_kwargs={"sliding_windows": np.bool_(True)}).manager_config.sliding_windows
 
 
 def test_growing_a_wrapped_ring_keeps_every_window_and_link():
@@ -407,5 +391,5 @@ def test_growing_a_wrapped_ring_keeps_every_window_and_link():
     last = max(s for s in stored if segments[s].env == 1)
     buf.end_segment(1, state(1, 15), terminated=False, truncated=False)
     assert buf.next_rows(np.array([row_of(buf, last)])).tolist() == [8]
-    with pytest.raises(ValueError, match="manager_buffer_size=16"):
+    with pytest.raises(ValueError, match="16: the buffer holds up to 32 rows; it only grows"):
         buf.grow(16)

@@ -368,9 +368,8 @@ def test_hierarchical_sac_reads_the_goal_spec() -> None:
         policy_kwargs={"net_arch": [16, 16]},
         learning_starts=20,
         batch_size=8,
-        manager_batch_size=4,
         buffer_size=500,
-        manager_buffer_size=100,
+        manager_kwargs={"batch_size": 4, "buffer_size": 100},
         seed=0,
     )
     assert list(model.goal_dims) == env.unwrapped.obs_indices("eef_pos").tolist()
@@ -378,22 +377,77 @@ def test_hierarchical_sac_reads_the_goal_spec() -> None:
     env.close()
 
 
+def _composite(env: PandaEnv):
+    return env.robosuite_env.robots[0].composite_controller
+
+
 @pytest.mark.parametrize("controller", ["JOINT_TORQUE", "OSC_POSE"])
 def test_cached_controller_limits_are_bit_identical(controller: str) -> None:
+    from robosuite.controllers.composite.composite_controller import CompositeController
+
+    from sb3_hier.envs.panda import CACHED_LIMITS_CONTROLLER, cached_limits_controller_class
+
+    cached = cached_limits_controller_class()
     stock = PandaEnv("Lift", controller=controller, horizon=50, cache_action_limits=False)
     fast = PandaEnv("Lift", controller=controller, horizon=50)
-    assert type(fast.robosuite_env.robots[0].composite_controller).__name__.endswith("CachedLimits")
-    assert not type(stock.robosuite_env.robots[0].composite_controller).__name__.endswith("CachedLimits")
-    for seed in (0, 1):
+    # robosuite's factory built each class from the config's "type": no instance had its class swapped
+    assert fast.robosuite_env.robots[0].composite_controller_config["type"] == CACHED_LIMITS_CONTROLLER
+    assert type(_composite(fast)) is cached and type(_composite(stock)) is CompositeController
+    for seed in (0, 1):  # a seeded reset is a hard one: the robots and their controllers are rebuilt
         obs_a, rew_a = _rollout(stock, seed=seed, n_steps=12)
         obs_b, rew_b = _rollout(fast, seed=seed, n_steps=12)
         np.testing.assert_array_equal(obs_a, obs_b)
         np.testing.assert_array_equal(rew_a, rew_b)
-    fast.reset()  # a soft reset also builds new controllers: they must be cached again
-    assert type(fast.robosuite_env.robots[0].composite_controller).__name__.endswith("CachedLimits")
+        assert type(_composite(fast)) is cached
+    # a soft reset builds new controllers too, of the cached class again, with their own limits
+    before = _composite(fast)
+    obs_a, _ = stock.reset()
+    obs_b, _ = fast.reset()
+    assert _composite(fast) is not before and type(_composite(fast)) is cached
+    np.testing.assert_array_equal(obs_a, obs_b)
+    for action in np.random.default_rng(1).uniform(-1, 1, (5, *fast.action_space.shape)).astype(np.float32):
+        step_a, step_b = stock.step(action), fast.step(action)
+        np.testing.assert_array_equal(step_a[0], step_b[0])
+        assert step_a[1:] == step_b[1:]
     np.testing.assert_array_equal(fast.robosuite_env.action_spec[0], stock.robosuite_env.action_spec[0])
+    np.testing.assert_array_equal(fast.robosuite_env.action_spec[1], stock.robosuite_env.action_spec[1])
     stock.close()
     fast.close()
+
+
+def test_cached_controller_limits_are_computed_again_when_the_controllers_are_reloaded() -> None:
+    from robosuite.controllers.composite.composite_controller import CompositeController
+
+    env = PandaEnv("Lift", horizon=10)
+    robot, controller = env.robosuite_env.robots[0], _composite(env)
+    limits = controller.action_limits
+    assert controller.action_limits is limits  # served from the cache
+    np.testing.assert_array_equal(limits, CompositeController.action_limits.fget(controller))
+    # load_controller_config (robosuite's call that creates the part controllers) with other arm input limits
+    parts = {name: dict(part) for name, part in robot.part_controller_config.items()}
+    parts["right"].update(input_max=0.5, input_min=-0.5)
+    specific = robot.composite_controller_config.get("composite_controller_specific_configs", {})
+    controller.load_controller_config(parts, specific)
+    low, high = controller.action_limits
+    np.testing.assert_array_equal(high, [0.5] * 7 + [1.0])
+    np.testing.assert_array_equal(low, [-0.5] * 7 + [-1.0])
+    np.testing.assert_array_equal((low, high), CompositeController.action_limits.fget(controller))
+    env.close()
+
+
+def test_cached_limits_controller_is_robosuites_registered_composite_type() -> None:
+    import pickle
+
+    from robosuite.controllers import ALL_COMPOSITE_CONTROLLERS
+
+    from sb3_hier.envs import panda
+
+    cls = panda.cached_limits_controller_class()
+    assert panda.CACHED_LIMITS_CONTROLLER in ALL_COMPOSITE_CONTROLLERS and cls.name == panda.CACHED_LIMITS_CONTROLLER
+    assert cls is panda.cached_limits_controller_class() is panda.CachedLimitsCompositeController  # one per process
+    assert pickle.loads(pickle.dumps(cls)) is cls
+    assert panda.make_controller_config()["type"] == panda.CACHED_LIMITS_CONTROLLER
+    assert panda.make_controller_config(cache_action_limits=False)["type"] == "BASIC"
 
 
 def _reach_env() -> gym.Env:

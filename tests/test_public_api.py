@@ -2,7 +2,8 @@
 dispatcher calls, no ``torch._…``/``optuna._…`` modules, no Optuna ``Study``/``Trial`` internals.
 
 A static check over every module of ``sb3_hier`` (benchmarks and tests may use anything): private calls break
-without notice between releases, and the closed-form SAC step is pinned to public ops by this test.
+without notice between releases; the closed-form log-likelihood of the relabeling (``common/log_likelihood.py``) is
+pinned to public ops by this test.
 """
 
 from __future__ import annotations
@@ -114,6 +115,6 @@ model._predict(obs)
 
 def test_library_uses_no_private_torch_or_optuna_api():
     files = sorted(PACKAGE.rglob("*.py"))
-    assert len(files) > 20
+    assert len(files) > 20 and PACKAGE / "common" / "log_likelihood.py" in files
     found = [f"{path.relative_to(PACKAGE.parent)}:{use}" for path in files for use in private_uses(path.read_text())]
     assert found == []

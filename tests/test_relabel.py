@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 import torch as th
 
-from sb3_hier.common.goals import goal_transition
-from sb3_hier.common.relabel import relabel_goals, segment_log_likelihoods
+from sb3_hier.common.buffers import ManagerSamples
+from sb3_hier.common.config import ManagerConfig
+from sb3_hier.common.goals import GoalBox, goal_transition
+from sb3_hier.common.relabel import relabel_goals, relabel_samples, segment_log_likelihoods
 from sb3_hier.envs.point import PointMassEnv
 from sb3_hier.hddpg.policies import HierarchicalDDPGPolicy
 from sb3_hier.hsac.policies import HierarchicalSACPolicy
@@ -21,8 +23,7 @@ def _linear_worker(policy_class=HierarchicalSACPolicy, gain=0.8, log_std=-2.3):
         env.observation_space,
         env.action_space,
         lambda _: 1e-3,
-        goal_dims=[0, 1],
-        goal_range=GOAL_RANGE,
+        goal_box=GoalBox([0, 1], GOAL_RANGE),
         manager_period=C,
         net_arch=[],
     )
@@ -180,7 +181,7 @@ def test_batched_scores_equal_a_loop_of_goal_transitions_and_single_log_likeliho
     th.manual_seed(0)
     env = PointMassEnv()
     policy = HierarchicalSACPolicy(
-        env.observation_space, env.action_space, lambda _: 1e-3, goal_dims=[0, 1], goal_range=GOAL_RANGE, manager_period=C
+        env.observation_space, env.action_space, lambda _: 1e-3, goal_box=GoalBox([0, 1], GOAL_RANGE), manager_period=C
     )
     batch, n_cand = 3, 4
     seg_obs = th.randn(batch, C, 6)
@@ -203,3 +204,42 @@ def test_batched_scores_equal_a_loop_of_goal_transitions_and_single_log_likeliho
                     if i + 1 < C:
                         goal = goal_transition(seg_obs[b, i].numpy(), goal, seg_obs[b, i + 1].numpy(), dims.numpy())
     th.testing.assert_close(batched, loop, rtol=1e-4, atol=1e-4)
+
+
+def test_relabel_samples_reads_the_goal_box_and_the_managers_options():
+    """The algorithm's entry point: dims and range from the GoalBox, candidates and threshold from manager_kwargs."""
+    env, policy = _linear_worker()
+    true_goal = np.array([1.5, -1.0])
+    observations, actions, final_obs = _record_segment(env, policy, true_goal)
+    stored = th.as_tensor(np.stack([true_goal, -true_goal]), dtype=th.float32)  # a correct stored goal and a corrupted one
+    seg_obs = th.as_tensor(observations)[None].repeat(2, 1, 1)
+    data = ManagerSamples(
+        observations=seg_obs[:, 0],
+        goals=stored,
+        next_observations=th.as_tensor(final_obs)[None].repeat(2, 1),
+        dones=th.zeros(2, 1),
+        rewards=th.zeros(2, 1),
+        segment_observations=seg_obs,
+        segment_actions=th.as_tensor(actions)[None].repeat(2, 1, 1),
+        segment_mask=th.ones(2, C),
+    )
+    box = GoalBox([0, 1], GOAL_RANGE)
+
+    def relabel(box, **options):
+        th.manual_seed(0)
+        return relabel_samples(data, box, policy.worker_log_likelihood, ManagerConfig.from_kwargs(options))
+
+    goals = relabel(box, relabel_samples=64)
+    assert goals.shape == (2, 2)
+    assert np.linalg.norm(goals[1].numpy() - true_goal) < 0.4  # the corrupted goal is replaced by one near g*
+    assert np.linalg.norm(goals[0].numpy() - true_goal) < 0.4
+    # relabel_threshold below every per-step log-likelihood: both stored goals are kept
+    th.testing.assert_close(relabel(box, relabel_samples=64, relabel_threshold=-1e9), stored)
+    # relabel_samples=0: only the stored goal and the achieved change compete (no random candidate)
+    achieved = th.as_tensor(final_obs[:2] - observations[0, :2]).clamp(-2.0, 2.0)
+    only_two = relabel(box, relabel_samples=0)
+    th.testing.assert_close(only_two[1], achieved)  # the corrupted goal loses to the achieved change
+    assert th.equal(only_two[0], stored[0]) or th.equal(only_two[0], achieved)
+    # the box's half-widths clip every candidate, the stored goal too
+    narrow = relabel(GoalBox([0, 1], [0.5, 0.5]), relabel_samples=64)
+    assert narrow.abs().max() <= 0.5

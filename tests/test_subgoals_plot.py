@@ -32,7 +32,7 @@ C = 10  # manager_period
 def trained(tmp_path_factory):
     """(model, zip path) of a tiny HierarchicalSAC after 300 steps on the U-maze."""
     model = HierarchicalSAC("MlpPolicy", ENV, policy_kwargs=dict(net_arch=[16]), learning_starts=100, batch_size=32,
-                            manager_batch_size=8, manager_period=C, seed=0)  # fmt: skip
+                            manager_kwargs={"batch_size": 8}, manager_period=C, seed=0)  # fmt: skip
     model.learn(300)
     path = tmp_path_factory.mktemp("subgoals") / "model.zip"
     model.save(path)
@@ -66,7 +66,7 @@ def test_record_episode_decisions_every_c_steps_and_targets_are_position_plus_go
     np.testing.assert_array_equal(ep.decision_steps, np.arange(0, 55, C))
     assert ep.relative.shape == ep.targets.shape == (6, 2)
     np.testing.assert_allclose(ep.targets, ep.positions[ep.decision_steps] + ep.relative, rtol=0, atol=1e-6)
-    assert np.all(np.abs(ep.relative) <= model.policy.goal_range + 1e-6)
+    assert np.all(np.abs(ep.relative) <= model.goal_box.half_range + 1e-6)
     # the goal transition g' = s + g - s' keeps the target put for the whole period
     owner = np.searchsorted(ep.decision_steps, np.arange(ep.length), side="right") - 1
     np.testing.assert_allclose(ep.held_targets, ep.targets[owner], atol=1e-5)

@@ -31,7 +31,7 @@ def test_sqlite_default_nan_trial_exports_best_params_and_resume(tmp_path, tiny_
     s = tiny_tune_settings(tmp_path / "study")
     study = open_study(s, create=True)
     # an enqueued trial whose intrinsic reward overflows: NaN in the critic targets, then in the actor's outputs
-    study.enqueue_trial({}, user_attrs={"hparams": {"intrinsic_reward_scale": 1e300}})
+    study.enqueue_trial({}, user_attrs={"hparams": {"worker_kwargs.intrinsic_reward_scale": 1e300}})
     res = tune(s)
     assert s.spec.kind == "sqlite" and (tmp_path / "study" / "study.db").is_file()
     assert res.counts["done"] == 3 and res.counts["total"] == 3 and not res.interrupted

@@ -28,8 +28,10 @@ def test_sampler_equals_converter_and_keys_are_valid(algo):
         study.tell(trial, 0.0)
     assert {"learning_rate", "batch_size", "gamma", "policy_kwargs"} <= seen
     if algo.startswith("h"):
-        assert {"manager_period", "manager_learning_rate", "manager_batch_size", "goal_range", "intrinsic_reward_scale",
-                "manager_reward_scale", "relabel_threshold"} <= seen  # fmt: skip
+        # a level's options come dotted, to be merged into the config entry's manager_kwargs / worker_kwargs
+        assert {"manager_period", "manager_kwargs.learning_rate", "manager_kwargs.batch_size", "goal_range",
+                "worker_kwargs.intrinsic_reward_scale", "manager_kwargs.reward_scale",
+                "manager_kwargs.relabel_threshold"} <= seen  # fmt: skip
     if algo in ("hsac", "sac"):
         ents = {type(t.params.get("ent_coef_value")) for t in study.trials}
         assert float in ents and type(None) in ents  # both fixed and "auto" entropy are explored
@@ -70,11 +72,13 @@ def test_register_with_rl_zoo3():
     sac_before = hpo.HYPERPARAMS_SAMPLER["sac"]
     samplers = register_with_rl_zoo3()
     assert set(samplers) == {"hsac", "hddpg"}
-    assert rl_zoo3.exp_manager.HYPERPARAMS_SAMPLER["hsac"] is SEARCH_SPACES["hsac"].sample
+    assert rl_zoo3.exp_manager.HYPERPARAMS_SAMPLER["hsac"] is samplers["hsac"]
     assert hpo.HYPERPARAMS_SAMPLER["sac"] is sac_before  # rl-zoo3's own SAC space is left alone
     trial = optuna.create_study().ask()
     hp = hpo.HYPERPARAMS_SAMPLER["hddpg"](trial, 2, 1, {"using_her_replay_buffer": False, "her_kwargs": {}})
     assert hpo.HYPERPARAMS_CONVERTER["hddpg"](trial.params) == hp  # rl-zoo3's --trial-id path
+    # rl-zoo3 hands the sample to the constructor as it is: the level options come nested, as the constructor takes them
+    assert not any("." in key for key in hp) and set(hp["manager_kwargs"]) >= {"learning_rate", "batch_size"}
     assert "goal_range" not in hp  # rl-zoo3 passes no env: the goal range stays "auto"
 
 

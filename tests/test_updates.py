@@ -12,7 +12,6 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from sb3_hier.common.fused_sac import fused_sac_update
 from sb3_hier.common.updates import (
     EntropyCoefficient,
     TransitionBatch,
@@ -138,8 +137,7 @@ def _explicit_critic_loss(policy, batch, discounts, alpha, seed):
         return 0.5 * sum(th.nn.functional.mse_loss(q, target) for q in policy.critic(batch.observations, batch.actions))
 
 
-@pytest.mark.parametrize("update", [sac_update, fused_sac_update], ids=["autograd", "fused"])
-def test_sac_critic_target_uses_the_batch_discounts(update):
+def test_sac_critic_target_uses_the_batch_discounts():
     sac = SAC("MlpPolicy", gym.make("Pendulum-v1"), policy_kwargs={"net_arch": [16]}, seed=0)
     policy = sac.policy
     _raise_target_values(policy)
@@ -159,7 +157,7 @@ def test_sac_critic_target_uses_the_batch_discounts(update):
     assert not th.allclose(expected, with_gamma, rtol=0.1)  # ignoring the discounts would be seen
 
     th.manual_seed(5)
-    logs = update(policy, alpha, batch, 0.99, 0.005)
+    logs = sac_update(policy, alpha, batch, 0.99, 0.005)
     th.testing.assert_close(logs["critic_loss"], expected, rtol=1e-5, atol=1e-6)
 
 
@@ -319,7 +317,7 @@ def test_hsac_uses_the_fused_adam_kernel_by_default_and_learns_the_same_numbers(
             "sb3_hier/PointMass-v0",
             learning_starts=50,
             batch_size=16,
-            manager_batch_size=8,
+            manager_kwargs={"batch_size": 8},
             policy_kwargs={"net_arch": [16], "fused_optimizers": fused},
             seed=3,
         )
@@ -339,7 +337,7 @@ def test_user_optimizer_kwargs_win_over_the_fused_default():
     model = HierarchicalSAC(
         "MlpPolicy",
         "sb3_hier/PointMass-v0",
-        policy_kwargs={"net_arch": [8], "worker_kwargs": {"optimizer_kwargs": {"eps": 1e-5}}},
+        policy_kwargs={"net_arch": [8], "worker_net_kwargs": {"optimizer_kwargs": {"eps": 1e-5}}},
     )
     assert model.policy.worker.critic.optimizer.defaults["eps"] == 1e-5
     assert not model.policy.worker.critic.optimizer.defaults["fused"]
@@ -347,21 +345,19 @@ def test_user_optimizer_kwargs_win_over_the_fused_default():
 
 
 def test_hsac_with_batch_norm_and_n_step_buffer(tiny_kwargs):
-    """A batch-norm worker takes the autograd step (the closed form refuses it) and its target critic gets the running
-    statistics; an n-step worker buffer hands its discounts to the update."""
+    """A batch-norm worker's target critic gets the running statistics; an n-step worker buffer hands its discounts
+    to the update."""
     from sb3_hier import HierarchicalSAC
-    from sb3_hier.common.fused_sac import fused_sac_unsupported_reason
 
     kwargs = {
         **tiny_kwargs,
-        "policy_kwargs": {**tiny_kwargs["policy_kwargs"], "worker_kwargs": {"features_extractor_class": BatchNormExtractor}},
+        "policy_kwargs": {
+            **tiny_kwargs["policy_kwargs"],
+            "worker_net_kwargs": {"features_extractor_class": BatchNormExtractor},
+        },
     }
     kwargs.update(replay_buffer_class=NStepReplayBuffer, replay_buffer_kwargs={"n_steps": 3, "gamma": 0.99})
-    with pytest.raises(ValueError, match=r"fused_updates=True.*worker.*batch normalization"):
-        HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates=True, **kwargs)
-    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", fused_updates="auto", **kwargs)
-    assert "batch normalization" in fused_sac_unsupported_reason(model.policy.worker)
-    assert model._fused_levels == {"manager"}
+    model = HierarchicalSAC("MlpPolicy", "sb3_hier/PointMass-v0", **kwargs)
     model.learn(150)
     assert model._n_updates > 50
     stats, target_stats = running_stats(model.policy.worker.critic), running_stats(model.policy.worker.critic_target)

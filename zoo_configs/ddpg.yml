@@ -1,4 +1,4 @@
-# Flat DDPG baseline (SB3's own DDPG) with the worker's settings of the seed paper's Table 1 (seed §4.2: identical
+# Flat DDPG baseline (SB3's own DDPG) with the worker's settings of the seed paper's Table 1 (seed.2: identical
 # architectures). `sb3-hier train --algo ddpg --config zoo_configs/ddpg.yml`, or rl-zoo3's own `--algo ddpg`.
 # Panda tasks use OSC_POSE; zoo_configs/torque/ddpg.yml is the paper-faithful JOINT_TORQUE option.
 default: &default
@@ -20,7 +20,7 @@ sb3_hier/PointUMaze-v0: &maze
   <<: *default
   n_timesteps: !!float 2e5
   learning_starts: 1000
-  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (benchmarks.md §2)
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (docs/benchmarks.md)
 
 sb3_hier/PointUMaze2x-v0:
   <<: *maze
@@ -37,7 +37,7 @@ sb3_hier/PointMassDense-v0:
   <<: *point
 
 # Reach: rl-zoo3's settings for reaching tasks (FetchReach / PandaReach: gamma 0.95, lr 1e-3, tau 0.05), horizon
-# 50 and small networks, the same for every algorithm (docs/benchmarks.md §3).
+# 50 and small networks, the same for every algorithm (docs/benchmarks.md).
 sb3_hier/PandaReach-v0:
   <<: *default
   n_timesteps: !!float 3e4
@@ -48,7 +48,7 @@ sb3_hier/PandaReach-v0:
   policy_kwargs: "dict(net_arch=[64, 64])"
   env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
 
-# Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md §3f): OSC_POSITION (the cube
+# Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md): OSC_POSITION (the cube
 # needs no wrist turn), horizon 100 (the scripted expert lifts in ~35 steps), robosuite's shaped reward plus a dense
 # lifting term while grasped (`lift_reward`), gamma 0.98, rl-zoo3's robotics lr/tau.
 sb3_hier/PandaLift-v0: &lift
@@ -57,13 +57,13 @@ sb3_hier/PandaLift-v0: &lift
   learning_starts: 5000
   # DDPG only: lr 1e-4, not the others' 1e-3. At 1e-3 (also with N(0, 0.3) noise) the actor saturated within 2.5k
   # updates: every deterministic action at ±1 (pre-tanh 26-46), 0 % success and the same return to 80k. At 1e-4 it
-  # did not (1-12 % of actions at the bound at 15k); docs/benchmarks.md §3i.
+  # did not (1-12 % of actions at the bound at 15k); docs/benchmarks.md.
   learning_rate: !!float 1e-4
   gamma: 0.98
   tau: 0.05
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"
 
-# Stack at Lift's settings (issue 12): OSC_POSITION, robosuite's staged Stack reward, horizon 150 (the scripted
+# Stack at Lift's settings: OSC_POSITION, robosuite's staged Stack reward, horizon 150 (the scripted
 # expert stacks in ~75 steps).
 sb3_hier/PandaStack-v0:
   <<: *lift
@@ -89,7 +89,7 @@ sb3_hier/PointMaze_Medium-v3:
 sb3_hier/PointMaze_MediumDense-v3:
   <<: *robotics_maze
   n_timesteps: !!float 3e5
-  policy_kwargs: "dict(net_arch=[64, 64])"   # as every algorithm's entry here: the networks of the measured runs (benchmarks.md §2d)
+  policy_kwargs: "dict(net_arch=[64, 64])"   # as every algorithm's entry here: the networks of the measured runs (docs/benchmarks.md)
 
 sb3_hier/AntMaze_UMaze-v5:
   <<: *robotics_maze

@@ -1,4 +1,4 @@
-# Flat SAC baseline (SB3's own SAC) with the worker's settings of the seed paper's Table 1 (seed §4.2: identical
+# Flat SAC baseline (SB3's own SAC) with the worker's settings of the seed paper's Table 1 (seed.2: identical
 # architectures). `sb3-hier train --algo sac --config zoo_configs/sac.yml`, or rl-zoo3's own `--algo sac`.
 # Panda tasks use OSC_POSE; zoo_configs/torque/sac.yml is the paper-faithful JOINT_TORQUE option.
 default: &default
@@ -19,7 +19,7 @@ sb3_hier/PointUMaze-v0: &maze
   <<: *default
   n_timesteps: !!float 2e5
   learning_starts: 1000
-  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (benchmarks.md §2)
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured maze runs (docs/benchmarks.md)
 
 sb3_hier/PointUMaze2x-v0:
   <<: *maze
@@ -36,7 +36,7 @@ sb3_hier/PointMassDense-v0:
   <<: *point
 
 # Reach: rl-zoo3's settings for reaching tasks (FetchReach / PandaReach: gamma 0.95, lr 1e-3, tau 0.05), horizon
-# 50 and small networks, the same for every algorithm (docs/benchmarks.md §3).
+# 50 and small networks, the same for every algorithm (docs/benchmarks.md).
 sb3_hier/PandaReach-v0:
   <<: *default
   n_timesteps: !!float 3e4
@@ -47,7 +47,7 @@ sb3_hier/PandaReach-v0:
   policy_kwargs: "dict(net_arch=[64, 64])"
   env_kwargs: "dict(controller='OSC_POSITION', horizon=50)"
 
-# Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md §3f): OSC_POSITION (the cube
+# Lift: the cheapest configuration measured to learn on 2 cores (docs/benchmarks.md): OSC_POSITION (the cube
 # needs no wrist turn), horizon 100 (the scripted expert lifts in ~35 steps), robosuite's shaped reward plus a dense
 # lifting term while grasped (`lift_reward`), gamma 0.98, rl-zoo3's robotics lr/tau.
 sb3_hier/PandaLift-v0: &lift
@@ -59,7 +59,7 @@ sb3_hier/PandaLift-v0: &lift
   tau: 0.05
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100, task_kwargs=dict(lift_reward=1.0))"
 
-# Stack at Lift's settings (issue 12): OSC_POSITION, robosuite's staged Stack reward, horizon 150 (the scripted
+# Stack at Lift's settings: OSC_POSITION, robosuite's staged Stack reward, horizon 150 (the scripted
 # expert stacks in ~75 steps).
 sb3_hier/PandaStack-v0:
   <<: *lift
@@ -85,7 +85,7 @@ sb3_hier/PointMaze_Medium-v3:
 sb3_hier/PointMaze_MediumDense-v3:
   <<: *robotics_maze
   n_timesteps: !!float 3e5
-  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured 300k runs (benchmarks.md §2d)
+  policy_kwargs: "dict(net_arch=[64, 64])"   # the networks of the measured 300k runs (docs/benchmarks.md)
 
 sb3_hier/AntMaze_UMaze-v5:
   <<: *robotics_maze

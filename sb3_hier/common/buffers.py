@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.validation import check_int
@@ -73,7 +74,7 @@ class ManagerSegmentBuffer:
         n_envs: int = 1,
         device: th.device | str = "cpu",
     ) -> None:
-        self.buffer_size = check_int("manager_buffer_size", buffer_size)
+        self.buffer_size = check_int("manager_kwargs['buffer_size']", buffer_size)
         self.obs_dim, self.goal_dim, self.action_dim = int(obs_dim), int(goal_dim), int(action_dim)
         self.segment_length = int(segment_length)
         self.n_envs = int(n_envs)
@@ -103,25 +104,6 @@ class ManagerSegmentBuffer:
         self._serial = 0
         self.reset_pending()
 
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle a buffer, also one saved before per-step rewards and links existed (``save_replay_buffer``).
-
-        Its rows get no link and an invalid serial, which :meth:`get_windows` reads as "offset 0 only" (their per-step
-        rewards are unknown); rows stored after loading have both. Its unfinished segments are dropped, as
-        ``load_replay_buffer`` does with every file.
-
-        :param state: the pickled ``__dict__``.
-        """
-        self.__dict__.update(state)
-        if "segment_rewards" not in state:
-            n = self.buffer_size
-            self.segment_rewards = np.zeros((n, self.segment_length), dtype=np.float32)
-            self.next_row = np.full(n, -1, dtype=np.int64)
-            self.row_serials = np.full(n, -1, dtype=np.int64)
-            self.next_serials = np.full(n, -1, dtype=np.int64)
-            self._serial = 0
-            self.reset_pending()
-
     def grow(self, buffer_size: int) -> None:
         """Enlarge the ring in place to ``buffer_size`` rows, keeping every stored row (oldest first) and its links.
 
@@ -131,9 +113,11 @@ class ManagerSegmentBuffer:
         :param buffer_size: the new capacity; at least the current one.
         :raises ValueError: when ``buffer_size`` is smaller than the current capacity.
         """
-        new = check_int("manager_buffer_size", buffer_size)
+        new = check_int("manager_kwargs['buffer_size']", buffer_size)
         if new < self.buffer_size:
-            raise ValueError(f"manager_buffer_size={new}: the buffer holds up to {self.buffer_size} rows; it only grows")
+            raise ValueError(
+                f"manager_kwargs['buffer_size']={new}: the buffer holds up to {self.buffer_size} rows; it only grows"
+            )
         if new == self.buffer_size:
             return
         order = _chronological_rows(self.pos, self.full, self.buffer_size)
@@ -479,26 +463,31 @@ def _grown_rows(old: Any, order: np.ndarray, size: int, fill: int = 0) -> Any:
     return grown
 
 
-def grow_replay_buffer(buffer: ReplayBuffer, buffer_size: int) -> bool:
-    """Enlarge an SB3 replay buffer in place to ``buffer_size`` transitions (over all envs), keeping every stored one.
+def save_buffer_pair(path: Any, worker: ReplayBuffer, manager: ManagerSegmentBuffer, verbose: int = 0) -> None:
+    """Write both levels' buffers (worker and manager, with its unfinished segments) to one pickle.
 
-    SB3 sizes a buffer once, from the model's ``buffer_size``; a checkpoint keeps that size. A run resumed with a larger
-    budget (``sb3-hier train`` caps the buffer at the run's steps) would overwrite its oldest transitions once the
-    old ring is full, where the same run done in one go keeps them. The rows are reordered oldest first.
-
-    :param buffer: an SB3 ``ReplayBuffer`` (Box or Dict observations).
-    :param buffer_size: the new capacity, counted as SB3 counts ``buffer_size`` (divided by ``n_envs`` per env).
-    :return: False (buffer unchanged) when it cannot grow: ``optimize_memory_usage`` stores each next observation in
-        the following row, which a reorder would break; True otherwise (also when no growth was needed).
+    :param path: file or file object (``.pkl`` is added by SB3 when missing).
+    :param worker: the worker's SB3 replay buffer.
+    :param manager: the manager's segment buffer.
+    :param verbose: SB3's verbosity.
     """
-    per_env = max(int(buffer_size) // buffer.n_envs, 1)
-    if per_env <= buffer.buffer_size:
-        return True
-    if getattr(buffer, "optimize_memory_usage", False):
-        return False
-    order = _chronological_rows(buffer.pos, buffer.full, buffer.buffer_size)
-    for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
-        if hasattr(buffer, name):
-            setattr(buffer, name, _grown_rows(getattr(buffer, name), order, per_env))
-    buffer.buffer_size, buffer.pos, buffer.full = per_env, len(order), False
-    return True
+    save_to_pkl(path, {"worker": worker, "manager": manager}, verbose)
+
+
+def load_buffer_pair(path: Any, expected: dict[str, int], verbose: int = 0) -> tuple[ReplayBuffer, ManagerSegmentBuffer]:
+    """Read the buffers written by :func:`save_buffer_pair`, checked against the model that loads them.
+
+    :param path: file or file object.
+    :param expected: the manager buffer's ``obs_dim``, ``goal_dim``, ``segment_length`` and ``n_envs`` the model needs.
+    :param verbose: SB3's verbosity.
+    """
+    data = load_from_pkl(path, verbose)
+    if not isinstance(data, dict) or set(data) != {"worker", "manager"}:
+        raise ValueError(f"{path} is not a hierarchical replay buffer file (expected the pair written by save_replay_buffer)")
+    worker, manager = data["worker"], data["manager"]
+    if not isinstance(worker, ReplayBuffer) or not isinstance(manager, ManagerSegmentBuffer):
+        raise TypeError(f"{path}: unexpected buffer types {type(worker).__name__}, {type(manager).__name__}")
+    found = {key: getattr(manager, key) for key in expected}
+    if found != expected:
+        raise ValueError(f"{path}: the buffers were written for {found}; this model needs {expected}")
+    return worker, manager

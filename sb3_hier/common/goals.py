@@ -1,7 +1,7 @@
 """Goal space of the hierarchy: which observation dims a sub-goal addresses, how far, and the paper's goal equations.
 
-Every equation of the seed paper's §3 that involves a goal lives here exactly once, so each can be pinned by a unit
-test and checked against the paper (and HIRO, Nachum et al. 2018, §3.2):
+Every equation of the seed paper that involves a goal lives here exactly once, so each can be pinned by a unit
+test and checked against the paper (and HIRO, Nachum et al. 2018):
 
 * goal transition      h(s_t, g_t, s_{t+1}) = s_t[dims] + g_t − s_{t+1}[dims]
 * intrinsic reward     r_int(s_t, g_t, s_{t+1}) = −‖s_t[dims] + g_t − s_{t+1}[dims]‖₂
@@ -176,7 +176,7 @@ def infer_goal_range(changes: np.ndarray, quantile: float = 0.99, factor: float 
     Fed with segments of *committed* random actions (one action held for the whole period), the quantile measures
     what a worker can reach in c steps. The box is twice that by default, like HIRO's ±10 on AntMaze, which is more
     than c steps cover: with a scripted worker and uniformly random sub-goals, a box of 2× the reach solves 35–48%
-    of the U-maze's episodes against 22% at 1× (and 32% vs 20% on PointMaze_UMaze; docs/benchmarks.md §2).
+    of the U-maze's episodes against 22% at 1× (and 32% vs 20% on PointMaze_UMaze; docs/benchmarks.md).
 
     :param changes: ``s_{t+c}[dims] − s_t[dims]`` of complete segments, ``(n_segments, goal_dim)``.
     :param quantile: which quantile of ``|Δ|`` per dim measures the reach (0.99: nearly the largest, robust to outliers).
@@ -268,3 +268,67 @@ def default_subgoal_tolerance(goal_range: np.ndarray) -> float:
     :param goal_range: half-widths of the goal box.
     """
     return 0.1 * math.sqrt(float(np.sum(np.square(goal_range))))
+
+
+class GoalBox:
+    """The manager's action space in goal units: the observation dims a sub-goal moves and how far (±``half_range``).
+
+    The algorithm makes one from its ``goal_dims``/``goal_range`` and hands the same object to its policy, which reads
+    it: there is one owner of the goal configuration. With ``goal_range="auto"`` and no env spec the box starts
+    ``pending`` (unit half-widths that steer nothing during the warm-up) until :meth:`set_half_range` applies the
+    measured one.
+
+    :param dims: observation indices (into the flat observation) a sub-goal addresses.
+    :param half_range: half-widths of the box, one per dim.
+    :param pending: whether ``half_range`` is still to be measured.
+    """
+
+    def __init__(self, dims: Sequence[int] | np.ndarray, half_range: Sequence[float] | np.ndarray, pending: bool = False):
+        self.dims = np.asarray(dims, dtype=np.int64)
+        self.half_range = np.asarray(half_range, dtype=np.float32)
+        self.pending = bool(pending)
+        self._tensors: dict[th.device, tuple[th.Tensor, th.Tensor]] = {}
+
+    @property
+    def dim(self) -> int:
+        """Number of goal dims."""
+        return len(self.dims)
+
+    @property
+    def space(self) -> spaces.Box:
+        """The box as a gymnasium space (what the manager's goals are in)."""
+        return spaces.Box(-self.half_range, self.half_range, dtype=np.float32)
+
+    def set_half_range(self, half_range: np.ndarray) -> None:
+        """Apply measured half-widths (``goal_range="auto"`` after the warm-up); the box is then no longer pending.
+
+        :param half_range: positive half-widths, ``(dim,)``.
+        """
+        half_range = np.asarray(half_range, dtype=np.float32)
+        if half_range.shape != (self.dim,) or not np.all(half_range > 0):
+            raise ValueError(f"goal_range={half_range.tolist()}: need {self.dim} positive half-widths")
+        self.half_range = half_range
+        self.pending = False
+        self._tensors = {}
+
+    def tensors(self, device: th.device | str) -> tuple[th.Tensor, th.Tensor]:
+        """``(dims, half_range)`` as tensors on ``device`` for the training path (made once per device and range)."""
+        device = th.device(device)
+        if device not in self._tensors:
+            self._tensors[device] = (th.as_tensor(self.dims, device=device), th.as_tensor(self.half_range, device=device))
+        return self._tensors[device]
+
+    def default_tolerance(self) -> float:
+        """10 % of the box's half-range norm (:func:`default_subgoal_tolerance`)."""
+        return default_subgoal_tolerance(self.half_range)
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"dims": self.dims, "half_range": self.half_range, "pending": self.pending}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["dims"], state["half_range"], state["pending"])  # type: ignore[misc]
+
+    def __repr__(self) -> str:
+        return (
+            f"GoalBox(dims={self.dims.tolist()}, half_range={np.round(self.half_range, 4).tolist()}, pending={self.pending})"
+        )

@@ -1,7 +1,7 @@
 """Worker hindsight: goal-conditioned transitions relabeled with goals the worker actually achieved in its segment.
 
-HER's "future" strategy (Andrychowicz et al. 2017, §4.5) restricted to one manager segment, as in HAC's hindsight
-goal transitions (Levy et al. 2019, §4.2): for a recorded step i of a segment s_t … s_{t+k−1}, a_t … a_{t+k−1}
+HER's "future" strategy (Andrychowicz et al. 2017) restricted to one manager segment, as in HAC's hindsight
+goal transitions (Levy et al. 2019): for a recorded step i of a segment s_t … s_{t+k−1}, a_t … a_{t+k−1}
 (k ≤ c, with s_k = the segment's next observation s_{t+k}) pick j uniformly in (i, k] and pretend the manager had
 asked for the change that was reached at step j. With HIRO's relative goals (the target s + g stays fixed) that is
 

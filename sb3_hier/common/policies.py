@@ -22,10 +22,25 @@ from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
 from sb3_hier.common.clock import manager_decision_due
-from sb3_hier.common.goals import goal_transition
+from sb3_hier.common.goals import GoalBox, goal_transition
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient
 from sb3_hier.common.validation import check_spaces
+
+#: the policy arguments the algorithm sets, and the algorithm's argument a user sets instead (in policy_kwargs, an error)
+SET_BY_ALGORITHM = {
+    "goal_box": "goal_dims=... and goal_range=...",
+    "goal_dims": "goal_dims=...",
+    "goal_range": "goal_range=...",
+    "manager_period": "manager_period=...",
+    "manager_lr_schedule": "manager_kwargs['learning_rate']",
+    "manager_ent_coef": "manager_kwargs['ent_coef']",
+    "manager_ent_coef_learning_rate": "manager_kwargs['ent_coef_learning_rate']",
+    "manager_ent_coef_max": "manager_kwargs['ent_coef_max']",
+    "manager_target_entropy": "manager_kwargs['target_entropy']",
+    "worker_ent_coef": "ent_coef=...",
+    "worker_target_entropy": "target_entropy=...",
+}
 
 
 class HierarchyState(NamedTuple):
@@ -67,29 +82,22 @@ class HierarchicalPolicy(BasePolicy):
     :param observation_space: the env's observation space: a 1-D Box, or a Dict of 1-D Box entries.
     :param action_space: the env's Box action space (the worker's).
     :param lr_schedule: the worker's learning-rate schedule.
-    :param goal_dims: indices into the (flat) observation that the goals address.
-    :param goal_range: half-widths of the goal box.
+    :param goal_box: the goal box (dims and half-widths) the manager acts in, owned with the algorithm
+        (:class:`~sb3_hier.common.goals.GoalBox`); the policy reads it and never copies it.
     :param manager_period: steps between manager decisions (the paper's c).
     :param manager_lr_schedule: the manager's learning-rate schedule (default: the worker's).
-    :param net_arch: hidden layers of both levels (SB3 format); default [256, 256] (seed §4.2).
+    :param net_arch: hidden layers of both levels (SB3 format); default [256, 256] (seed paper).
     :param activation_fn: activation of both levels.
-    :param manager_kwargs: extra ``SACPolicy`` kwargs of the manager only (e.g. ``net_arch``), override the above.
-    :param worker_kwargs: extra kwargs of the worker's policy class only, override the above.
+    :param manager_net_kwargs: extra ``SACPolicy`` kwargs of the manager only (e.g. ``net_arch``), override the above.
+    :param worker_net_kwargs: extra kwargs of the worker's policy class only, override the above.
     :param manager_ent_coef: the manager's entropy coefficient (float, ``"auto"`` or ``"auto_<init>"``).
     :param worker_ent_coef: the worker's entropy coefficient (ignored by deterministic workers).
     :param manager_target_entropy: target entropy of a learned manager α (default 0; ``"auto"`` = −goal_dim).
     :param worker_target_entropy: target entropy of a learned worker α (``"auto"`` = −action_dim).
     :param manager_ent_coef_learning_rate: learning rate of the manager's learned α (``None``: the manager's).
     :param manager_ent_coef_max: upper bound of the manager's learned α (``None``: unbounded).
-    :param hide_goal_dims: zero the goal dims' absolute values in the worker's input (HIRO's ``ZERO_OBS``).
-    :param worker_hidden_dims: further observation indices (into the flat observation) zeroed in the worker's input,
-        e.g. every copy of the absolute position and the env's own goal on a gymnasium-robotics maze.
-    :param replan_tolerance: the manager also acts when the worker is within this distance of its sub-goal
-        (``None``: only every ``manager_period`` steps and at episode start).
-    :param fused_optimizers: use torch's fused Adam kernel (same update rule as SB3's default Adam, one kernel for all
-        parameters); ignored where ``optimizer_kwargs`` is given in ``manager_kwargs``/``worker_kwargs``. Not the
-        algorithm's ``fused_updates``, which computes the SAC gradients in closed form instead of with autograd: the
-        two switches are independent (the names stay as they are, so that saved models and configs keep loading).
+    :param fused_optimizers: use torch's fused Adam kernel (the same update rule as SB3's default Adam, one kernel for
+        all parameters); ignored where ``optimizer_kwargs`` is given in ``manager_net_kwargs``/``worker_net_kwargs``.
     """
 
     worker_policy_class: type[BasePolicy] = SACPolicy
@@ -97,32 +105,25 @@ class HierarchicalPolicy(BasePolicy):
     worker: Any  # SACPolicy or TD3Policy, per subclass
     manager_ent_coef: EntropyCoefficient
     worker_ent_coef: EntropyCoefficient | None
-    goal_dims_t: th.Tensor
-    hidden_from_worker_t: th.Tensor
-    goal_range_t: th.Tensor
 
     def __init__(
         self,
         observation_space: spaces.Space,
         action_space: spaces.Space,
         lr_schedule: Schedule,
-        goal_dims: np.ndarray | list[int] = (0,),  # type: ignore[assignment]
-        goal_range: np.ndarray | list[float] = (1.0,),  # type: ignore[assignment]
+        goal_box: GoalBox | None = None,
         manager_period: int = 10,
         manager_lr_schedule: Schedule | None = None,
         net_arch: list[int] | dict[str, list[int]] | None = None,
         activation_fn: type[nn.Module] = nn.ReLU,
-        manager_kwargs: dict[str, Any] | None = None,
-        worker_kwargs: dict[str, Any] | None = None,
+        manager_net_kwargs: dict[str, Any] | None = None,
+        worker_net_kwargs: dict[str, Any] | None = None,
         manager_ent_coef: float | str = "auto_0.1",
         worker_ent_coef: float | str = 0.2,
         manager_target_entropy: float | str = 0.0,
         worker_target_entropy: float | str = "auto",
         manager_ent_coef_learning_rate: float | None = None,
         manager_ent_coef_max: float | None = None,
-        hide_goal_dims: bool = False,
-        worker_hidden_dims: np.ndarray | list[int] | None = None,
-        replan_tolerance: float | None = None,
         fused_optimizers: bool = True,
     ) -> None:
         check_spaces(observation_space, action_space, type(self).__name__)
@@ -130,40 +131,33 @@ class HierarchicalPolicy(BasePolicy):
         super().__init__(observation_space, action_space, squash_output=True)
         #: the flat view of ``observation_space`` that both levels act on (the identity for a Box)
         self.flat_observation = flat_observation
-        self.goal_dims = np.asarray(goal_dims, dtype=np.int64)
-        self.goal_range = np.asarray(goal_range, dtype=np.float32)
-        self.goal_dim = len(self.goal_dims)
+        self.goal_box = GoalBox([0], [1.0]) if goal_box is None else goal_box
         self.manager_period = int(manager_period)
         self.net_arch = [256, 256] if net_arch is None else net_arch
         self.activation_fn = activation_fn
-        self.manager_kwargs = dict(manager_kwargs or {})
-        self.worker_kwargs = dict(worker_kwargs or {})
+        self.manager_net_kwargs = dict(manager_net_kwargs or {})
+        self.worker_net_kwargs = dict(worker_net_kwargs or {})
         self.manager_ent_coef_init = manager_ent_coef
         self.worker_ent_coef_init = worker_ent_coef
         self.manager_target_entropy = manager_target_entropy
         self.worker_target_entropy = worker_target_entropy
         self.manager_ent_coef_learning_rate = manager_ent_coef_learning_rate
         self.manager_ent_coef_max = manager_ent_coef_max
-        self.hide_goal_dims = bool(hide_goal_dims)
-        self.worker_hidden_dims = np.asarray([] if worker_hidden_dims is None else worker_hidden_dims, dtype=np.int64)
-        hidden = np.union1d(self.worker_hidden_dims, self.goal_dims if self.hide_goal_dims else [])
-        #: the observation indices the worker's input has zeroed (``hide_goal_dims`` and ``worker_hidden_dims``)
-        self.hidden_from_worker = hidden.astype(np.int64)
-        self.replan_tolerance = None if replan_tolerance is None else float(replan_tolerance)
         self.fused_optimizers = fused_optimizers
         self._training_mode: bool | None = None
 
-        #: the manager's action space: a relative change of the goal dims, within ±goal_range
-        self.goal_space = spaces.Box(-self.goal_range, self.goal_range, dtype=np.float32)
+        # The manager acts in [-1, 1] and its actions are scaled by the goal box's half-widths, so a range measured
+        # after the warm-up changes no network
+        manager_action_space = spaces.Box(-1.0, 1.0, (self.goal_dim,), dtype=np.float32)
         flat_space = self.flat_observation.space
         self.worker_observation_space = worker_observation_space(flat_space, self.goal_dim)
         manager_lr_schedule = manager_lr_schedule or lr_schedule
         common = {"net_arch": self.net_arch, "activation_fn": activation_fn}
         self.manager = SACPolicy(
-            flat_space, self.goal_space, manager_lr_schedule, **self._level_kwargs(common, self.manager_kwargs)
+            flat_space, manager_action_space, manager_lr_schedule, **self._level_kwargs(common, self.manager_net_kwargs)
         )
         self.worker = self.worker_policy_class(
-            self.worker_observation_space, self.action_space, lr_schedule, **self._level_kwargs(common, self.worker_kwargs)
+            self.worker_observation_space, self.action_space, lr_schedule, **self._level_kwargs(common, self.worker_net_kwargs)
         )
         alpha_lr = manager_lr_schedule(1) if manager_ent_coef_learning_rate is None else manager_ent_coef_learning_rate
         self.manager_ent_coef = EntropyCoefficient(
@@ -174,24 +168,21 @@ class HierarchicalPolicy(BasePolicy):
             name="manager_ent_coef",
         )
         self.worker_ent_coef = self._make_worker_ent_coef(lr_schedule)
-        # Torch copies of the goal configuration for the training path (moved with .to(device))
-        self.register_buffer("goal_dims_t", th.as_tensor(self.goal_dims), persistent=False)
-        self.register_buffer("goal_range_t", th.as_tensor(self.goal_range), persistent=False)
-        self.register_buffer("hidden_from_worker_t", th.as_tensor(self.hidden_from_worker), persistent=False)
 
-    def set_goal_range(self, goal_range: np.ndarray) -> None:
-        """Change the goal box's half-widths in place (``goal_range="auto"`` sets them after the warm-up).
+    @property
+    def goal_dim(self) -> int:
+        """Number of goal dims."""
+        return self.goal_box.dim
 
-        The manager acts in [-1, 1] and its goals are scaled by the range, so no network changes shape.
+    @property
+    def goal_dims_t(self) -> th.Tensor:
+        """The goal dims as a tensor on the policy's device."""
+        return self.goal_box.tensors(self.device)[0]
 
-        :param goal_range: new half-widths, ``(goal_dim,)``.
-        """
-        goal_range = np.asarray(goal_range, dtype=np.float32)
-        if goal_range.shape != (self.goal_dim,) or not np.all(goal_range > 0):
-            raise ValueError(f"goal_range={goal_range.tolist()}: need {self.goal_dim} positive half-widths")
-        self.goal_range = goal_range
-        self.goal_range_t.copy_(th.as_tensor(goal_range))
-        self.goal_space = spaces.Box(-goal_range, goal_range, dtype=np.float32)
+    @property
+    def goal_range_t(self) -> th.Tensor:
+        """The goal box's half-widths as a tensor on the policy's device."""
+        return self.goal_box.tensors(self.device)[1]
 
     def _level_kwargs(self, common: dict[str, Any], level_kwargs: dict[str, Any]) -> dict[str, Any]:
         """One level's policy kwargs: the shared ones, the fused Adam kernel where it applies, then the level's own."""
@@ -199,7 +190,7 @@ class HierarchicalPolicy(BasePolicy):
         optimizer_class = kwargs.get("optimizer_class", th.optim.Adam)
         fusable = optimizer_class in (th.optim.Adam, th.optim.AdamW)
         if self.fused_optimizers and fusable and "optimizer_kwargs" not in level_kwargs:
-            # Same update rule as SB3's default (for-loop) Adam, in one kernel per step (docs/benchmarks.md §1b)
+            # Same update rule as SB3's default (for-loop) Adam, in one kernel per step
             kwargs["optimizer_kwargs"] = {"fused": True}
         return kwargs
 
@@ -218,22 +209,18 @@ class HierarchicalPolicy(BasePolicy):
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
         data.update(
-            goal_dims=self.goal_dims,
-            goal_range=self.goal_range,
+            goal_box=self.goal_box,
             manager_period=self.manager_period,
             net_arch=self.net_arch,
             activation_fn=self.activation_fn,
-            manager_kwargs=self.manager_kwargs,
-            worker_kwargs=self.worker_kwargs,
+            manager_net_kwargs=self.manager_net_kwargs,
+            worker_net_kwargs=self.worker_net_kwargs,
             manager_ent_coef=self.manager_ent_coef_init,
             worker_ent_coef=self.worker_ent_coef_init,
             manager_target_entropy=self.manager_target_entropy,
             worker_target_entropy=self.worker_target_entropy,
             manager_ent_coef_learning_rate=self.manager_ent_coef_learning_rate,
             manager_ent_coef_max=self.manager_ent_coef_max,
-            hide_goal_dims=self.hide_goal_dims,
-            worker_hidden_dims=self.worker_hidden_dims,
-            replan_tolerance=self.replan_tolerance,
             fused_optimizers=self.fused_optimizers,
         )
         return data
@@ -264,30 +251,16 @@ class HierarchicalPolicy(BasePolicy):
         :param goal: relative goals, ``(batch, goal_dim)``.
         :param deterministic: act deterministically.
         """
-        return self.worker._predict(self.hide_from_worker_t(th.cat([obs, goal], dim=-1)), deterministic=deterministic)
+        return self.worker._predict(th.cat([obs, goal], dim=-1), deterministic=deterministic)
 
-    def hide_from_worker_t(self, worker_obs: th.Tensor) -> th.Tensor:
-        """The worker's input with the hidden observation dims zeroed (``hide_goal_dims``: the goal dims' absolute
-        values; ``worker_hidden_dims``: any others); unchanged when nothing is hidden.
-
-        :param worker_obs: observations concatenated with goals, ``(N, obs_dim + goal_dim)``.
-        """
-        if len(self.hidden_from_worker) == 0:
-            return worker_obs
-        worker_obs = worker_obs.clone()
-        worker_obs[:, self.hidden_from_worker_t] = 0.0
-        return worker_obs
-
-    def worker_input_np(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """What the worker sees, as stored in its replay buffer: ``obs ⊕ goal`` with the hidden dims zeroed.
+    @staticmethod
+    def worker_input_np(obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """What the worker sees, as stored in its replay buffer: ``obs ⊕ goal``.
 
         :param obs: env observations, ``(n, obs_dim)``.
         :param goal: relative goals, ``(n, goal_dim)``.
         """
-        worker_obs = np.concatenate([obs, goal], axis=1)
-        if len(self.hidden_from_worker):
-            worker_obs[:, self.hidden_from_worker] = 0.0
-        return worker_obs
+        return np.concatenate([obs, goal], axis=1)
 
     def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """log π_w(a | s ⊕ g) of scaled actions under the current worker (used by the off-policy correction).
@@ -357,10 +330,10 @@ class HierarchicalPolicy(BasePolicy):
             raise ValueError(f"state holds goals of shape {goal.shape}, expected ({n_envs}, {self.goal_dim})")
         episode_over = np.zeros(n_envs, dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool)
         # between manager decisions: g_{t+1} = s_t + g_t − s_{t+1} (on the goal dims)
-        current = obs_np[:, self.goal_dims]
+        current = obs_np[:, self.goal_box.dims]
         goal = goal_transition(prev_goal_obs, goal, current, np.arange(self.goal_dim))
-        # the same clock as in training: episode start, every manager_period steps, or the sub-goal reached
-        new_goal = manager_decision_due(steps, episode_over.reshape(n_envs), goal, self.manager_period, self.replan_tolerance)
+        # the same clock as in training: episode start or every manager_period steps
+        new_goal = manager_decision_due(steps, episode_over.reshape(n_envs), self.manager_period)
         with th.no_grad():
             if new_goal.any():
                 manager_det = deterministic if manager_deterministic is None else manager_deterministic

@@ -1,4 +1,4 @@
-"""HIRO's off-policy correction of manager transitions (Nachum et al. 2018, §3.3; seed paper §3).
+"""HIRO's off-policy correction of manager transitions (Nachum et al. 2018; seed paper).
 
 A stored manager transition (s_t, g_t, R, s_{t+c}) was produced by an older worker. To keep the high-level
 transition meaningful for the *current* worker, replace g_t by the candidate goal g̃ that maximises the current
@@ -16,10 +16,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
-import numpy as np
 import torch as th
 
-from sb3_hier.common.goals import candidate_goals, rollout_goals
+from sb3_hier.common.buffers import ManagerSamples
+from sb3_hier.common.config import ManagerConfig
+from sb3_hier.common.goals import GoalBox, candidate_goals, rollout_goals
 
 #: (worker observations (N, obs_dim + goal_dim), recorded scaled actions (N, act_dim)) -> log-likelihoods (N,)
 LogLikelihoodFn = Callable[[th.Tensor, th.Tensor], th.Tensor]
@@ -114,63 +115,28 @@ def relabel_goals(
     return RelabelResult(goals, chosen, relabeled, scores)
 
 
-class RelabelCache:
-    """Goals chosen by the off-policy correction, reused for a manager transition sampled again soon after.
+def relabel_samples(
+    data: ManagerSamples, goal_box: GoalBox, log_likelihood_fn: LogLikelihoodFn, config: ManagerConfig
+) -> th.Tensor:
+    """The goals of sampled manager transitions after the off-policy correction (:func:`relabel_goals`).
 
-    Relabeling one manager minibatch runs batch × (n_samples + 2) candidates × c steps through the worker (12 800
-    forward passes for HIRO's 10 candidates, c = 10 and a batch of 128). With the manager trained at every env step
-    that is most of the hierarchy's time per step (docs/benchmarks.md §2e), while the argmax over a handful of
-    candidates changes slowly with the worker. A transition sampled again within ``max_age`` worker gradient steps of
-    its last relabeling therefore reuses the goal chosen then: the goal of a worker at most ``max_age`` updates old
-    instead of the current one (``max_age=0`` reuses only under the very same worker parameters).
-
-    Entries are keyed by (row, window offset) and carry the row's serial
-    (:attr:`~sb3_hier.common.buffers.ManagerSegmentBuffer.row_serials`): a row the ring has overwritten, or one of a
-    buffer that grew (its rows move), is never served another transition's goal. Rows without a serial (buffers saved
-    before serials existed) are always relabeled afresh.
-
-    :param max_age: how many worker gradient steps a relabeled goal stays valid.
+    :param data: the sampled manager transitions.
+    :param goal_box: the goal box (dims and half-widths).
+    :param log_likelihood_fn: the current worker's log π_w(a | s ⊕ g) on its own input.
+    :param config: the manager's options (``relabel_samples``, ``relabel_threshold``).
+    :return: ``(batch, goal_dim)`` goals in goal units.
     """
-
-    def __init__(self, max_age: int) -> None:
-        self.max_age = int(max_age)
-        self._goals = np.zeros((0, 0, 0), dtype=np.float32)
-        self._serials = np.zeros((0, 0), dtype=np.int64)
-        self._made_at = np.zeros((0, 0), dtype=np.int64)
-
-    def _fit(self, n_rows: int, segment_length: int, goal_dim: int) -> None:
-        """(Re)allocate, empty, for a buffer of this shape: a new or grown buffer's rows hold other transitions."""
-        if self._goals.shape != (n_rows, segment_length, goal_dim):
-            self._goals = np.zeros((n_rows, segment_length, goal_dim), dtype=np.float32)
-            self._serials = np.full((n_rows, segment_length), -1, dtype=np.int64)
-            self._made_at = np.zeros((n_rows, segment_length), dtype=np.int64)
-
-    def lookup(
-        self, rows: np.ndarray, offsets: np.ndarray, serials: np.ndarray, now: int, shape: tuple[int, int, int]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Which of the sampled transitions have a goal still valid at worker update ``now``, and those goals.
-
-        :param rows: buffer rows, ``(batch,)``.
-        :param offsets: window offsets into the rows' segments (0 without sliding windows), ``(batch,)``.
-        :param serials: the rows' current serials, ``(batch,)``.
-        :param now: the worker's gradient-step count.
-        :param shape: (buffer rows, c, goal_dim) of the manager buffer.
-        :return: ``fresh`` ``(batch,)`` bool and the cached goals ``(batch, goal_dim)`` (meaningful where fresh).
-        """
-        self._fit(*shape)
-        same_transition = (serials >= 0) & (self._serials[rows, offsets] == serials)
-        fresh = same_transition & (now - self._made_at[rows, offsets] <= self.max_age)
-        return fresh, self._goals[rows, offsets]
-
-    def store(self, rows: np.ndarray, offsets: np.ndarray, serials: np.ndarray, goals: np.ndarray, now: int) -> None:
-        """Remember the goals just chosen for these transitions at worker update ``now``.
-
-        :param rows: buffer rows, ``(n,)``.
-        :param offsets: window offsets, ``(n,)``.
-        :param serials: the rows' serials, ``(n,)``.
-        :param goals: the chosen goals, ``(n, goal_dim)``.
-        :param now: the worker's gradient-step count.
-        """
-        self._goals[rows, offsets] = goals
-        self._serials[rows, offsets] = serials
-        self._made_at[rows, offsets] = now
+    dims, goal_range = goal_box.tensors(data.goals.device)
+    return relabel_goals(
+        data.goals,
+        data.observations[:, dims],
+        data.next_observations[:, dims],
+        data.segment_observations,
+        data.segment_actions,
+        data.segment_mask,
+        dims,
+        goal_range,
+        log_likelihood_fn,
+        n_samples=config.relabel_samples,
+        threshold=config.relabel_threshold,
+    ).goals

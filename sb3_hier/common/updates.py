@@ -15,7 +15,7 @@ actor loss is back-propagated (SB3 computes those weight gradients and throws th
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from contextlib import contextmanager
 from typing import Any, NamedTuple
 
@@ -192,7 +192,6 @@ def sac_update(
     gamma: float | th.Tensor,
     tau: float,
     update_target: bool = True,
-    poll: Callable[[], None] | None = None,
 ) -> dict[str, th.Tensor]:
     """One SAC gradient step (critic, actor, α and target) on ``batch`` — SB3's ``SAC.train`` loop body.
 
@@ -204,8 +203,6 @@ def sac_update(
     :param tau: Polyak coefficient of the target critic.
     :param update_target: whether to soft-update the target critic after this step (``target_update_interval``);
         batch-norm running statistics are copied into it then, as SB3 does.
-    :param poll: called after the TD target and after the critic step (``overlap_updates_with_env`` polls the env
-        process there, :meth:`sb3_hier.common.overlap.CoreSharing.poll`); it must not touch the networks.
     :return: detached losses and α of this step (``critic_loss``, ``actor_loss``, ``ent_coef``, ``ent_coef_loss``).
     """
     actor, critic, critic_target = policy.actor, policy.critic, policy.critic_target
@@ -223,8 +220,6 @@ def sac_update(
         # soft state value V(s') = min_j Q_j(s', a') − α log π(a'|s')
         next_q = next_q - alpha * next_log_prob.reshape(-1, 1)
         target_q = batch.rewards + (1 - batch.dones) * td_discount(batch, gamma) * next_q
-    if poll is not None:
-        poll()
 
     current_q = critic(batch.observations, batch.actions)
     critic_loss = 0.5 * sum(F.mse_loss(q, target_q) for q in current_q)
@@ -232,8 +227,6 @@ def sac_update(
     critic.optimizer.zero_grad()
     critic_loss.backward()
     critic.optimizer.step()
-    if poll is not None:
-        poll()
 
     # Actor loss E[α log π(a|s) − min_j Q_j(s, a)] with the just-updated critic, as SB3 does
     with frozen(critic):

@@ -191,80 +191,47 @@ def check_policy_alias(policy: Any, observation_space: Any, algo: str) -> None:
         )
 
 
-# ---------------------------------------------------------------------- the hierarchical algorithm's plain arguments
-def check_hierarchy_arguments(model: Any) -> None:
-    """Check the plain-valued arguments of a hierarchical algorithm (numbers and flags) and store them normalised
-    (``int``/``float``) on ``model``. The goal configuration is checked separately, against the env.
+# ---------------------------------------------------------------------- the algorithm's own arguments and env data
+def check_policy_kwargs(policy_kwargs: dict[str, Any], set_by_algorithm: dict[str, str]) -> None:
+    """Refuse ``policy_kwargs`` entries the algorithm sets itself, and the per-level names of before the regrouping,
+    pointing to the argument that sets each.
 
-    :param model: the algorithm (a :class:`~sb3_hier.common.hierarchy.HierarchicalOffPolicyAlgorithm`).
+    :param policy_kwargs: the user's policy kwargs.
+    :param set_by_algorithm: policy argument -> the algorithm's argument that sets it.
     """
-    model.manager_period = check_int("manager_period", model.manager_period, meaning="the paper's c")
-    model.manager_buffer_size = check_int("manager_buffer_size", model.manager_buffer_size)
-    model.manager_batch_size = check_int("manager_batch_size", model.manager_batch_size)
-    model.batch_size = check_int("batch_size", model.batch_size)
-    model.relabel_samples = check_int("relabel_samples", model.relabel_samples, minimum=0)
-    model.random_subgoal_steps = check_int("random_subgoal_steps", model.random_subgoal_steps, minimum=0)
-    model.manager_gradient_steps = check_int(
-        "manager_gradient_steps", model.manager_gradient_steps, minimum=-1, meaning="-1: one per manager transition"
+    renamed = {"manager_kwargs": "manager_net_kwargs", "worker_kwargs": "worker_net_kwargs"}
+    for name in policy_kwargs:
+        if name in renamed:
+            raise ValueError(
+                f"policy_kwargs[{name!r}]: the network overrides of one level are policy_kwargs[{renamed[name]!r}] "
+                f"(the algorithm's {name} holds that level's training options)"
+            )
+        if name in set_by_algorithm:
+            raise ValueError(f"policy_kwargs[{name!r}] is set by the algorithm: pass {set_by_algorithm[name]} instead")
+
+
+def check_finite_rows(what: str, values: np.ndarray, step: int, rows: np.ndarray | None = None) -> None:
+    """Stop with the env index, the step and the offending entries when ``values`` (one row per env) is not finite.
+
+    Called on what enters the buffers at every env step: one vectorised ``isfinite`` over a few numbers when all is
+    well. Without it a NaN from the env reaches the buffers and surfaces much later as torch's
+    ``ValueError: Expected parameter loc ...`` from inside the networks.
+
+    :param what: what the values are (``"observation"``, ``"reward"``, …), for the message.
+    :param values: ``(n_envs, ...)``.
+    :param step: the model's ``num_timesteps``.
+    :param rows: the env index of each row (default: row i is env i).
+    """
+    finite = np.isfinite(values)
+    if finite.all():
+        return
+    bad_rows = ~finite.reshape(len(values), -1).all(axis=1)
+    row = int(np.flatnonzero(bad_rows)[0])
+    flat = np.asarray(values[row]).reshape(-1)
+    entries = np.flatnonzero(~np.isfinite(flat))
+    env = int(rows[row]) if rows is not None else row
+    raise ValueError(
+        f"env {env} gave a non-finite {what} at num_timesteps={step}: entries {entries.tolist()} = {flat[entries].tolist()}. "
+        "Nothing of this step was stored. Fix the env (SB3's VecCheckNan wrapper finds where it starts), or, for a "
+        "sub-goal, lower the manager's learning rate: its networks have diverged."
     )
-    for name in ("gamma", "manager_gamma", "tau", "manager_tau"):
-        check_float(name, getattr(model, name), minimum=0.0, maximum=1.0)
-    check_ent_coef("manager_ent_coef", model.manager_ent_coef)
-    model.manager_reward_scale = check_float("manager_reward_scale", model.manager_reward_scale)
-    model.intrinsic_reward_scale = check_float("intrinsic_reward_scale", model.intrinsic_reward_scale, minimum=0.0)
-    model.worker_env_reward_weight = check_float("worker_env_reward_weight", model.worker_env_reward_weight)
-    model.worker_hindsight_fraction = check_fraction("worker_hindsight_fraction", model.worker_hindsight_fraction)
-    if model.relabel_threshold is not None:
-        model.relabel_threshold = check_float("relabel_threshold", model.relabel_threshold)
-    if model.relabel_max_age is not None:
-        model.relabel_max_age = check_int(
-            "relabel_max_age", model.relabel_max_age, minimum=0, meaning="worker gradient steps; None: relabel afresh"
-        )
-        if not model.relabel:
-            raise ValueError(f"relabel_max_age={model.relabel_max_age} reuses relabeled goals, but relabel=False: drop one")
-    if model.subgoal_tolerance is not None:
-        model.subgoal_tolerance = check_float("subgoal_tolerance", model.subgoal_tolerance, minimum=0.0, strict=True)
-    if model.manager_ent_coef_learning_rate is not None:
-        model.manager_ent_coef_learning_rate = check_float(
-            "manager_ent_coef_learning_rate", model.manager_ent_coef_learning_rate, minimum=0.0, strict=True
-        )
-    if model.manager_ent_coef_max is not None:
-        model.manager_ent_coef_max = check_float("manager_ent_coef_max", model.manager_ent_coef_max, minimum=0.0, strict=True)
-    for name in (
-        "worker_bootstraps_through_termination",
-        "replan_on_subgoal_reached",
-        "hide_goal_dims_from_worker",
-        "manager_sliding_windows",
-    ):
-        check_bool(name, getattr(model, name))
-    check_bool_or_auto("fused_updates", model.fused_updates)
-
-
-def resolve_worker_hidden_dims(value: Any, flat: Any) -> list[int] | None:
-    """``worker_hidden_dims`` as sorted flat observation indices (``None`` stays ``None``).
-
-    :param value: ``None`` or a list of flat indices and, on a Dict space, key names (a whole entry).
-    :param flat: the :class:`~sb3_hier.common.spaces.FlatObservation` of the env's observation space.
-    :return: the sorted, unique indices, or ``None``.
-    """
-    if value is None:
-        return None
-    if isinstance(value, (str, int, np.integer)) or not hasattr(value, "__iter__"):
-        raise TypeError(f"worker_hidden_dims={value!r}: expected a list of observation indices or Dict key names")
-    indices: set[int] = set()
-    for item in value:
-        if isinstance(item, str):
-            if not flat.is_dict or item not in flat.layout:
-                keys = f"the Dict keys are {flat.keys}" if flat.is_dict else "a Box observation has no keys"
-                raise ValueError(f"worker_hidden_dims: {item!r} is not an entry of the observation space ({keys})")
-            indices.update(int(i) for i in flat.key_indices(item))
-        elif isinstance(item, (int, np.integer)) and not isinstance(item, (bool, np.bool_)):
-            if not 0 <= int(item) < flat.dim:
-                raise ValueError(
-                    f"worker_hidden_dims: index {int(item)} is outside the flat observation's 0..{flat.dim - 1}"
-                    + (f" ({flat.describe()})" if flat.is_dict else "")
-                )
-            indices.add(int(item))
-        else:
-            raise TypeError(f"worker_hidden_dims: {item!r} is neither an observation index (int) nor a Dict key name")
-    return sorted(indices)

@@ -1,6 +1,6 @@
 """Point-mass mazes with a deceptive dense reward: HIRO's classic test of whether sub-goals pay (pure numpy).
 
-The U-maze (HIRO's AntMaze layout, Nachum et al. 2018 §5; here with the point mass of :mod:`sb3_hier.envs.point`)::
+The U-maze (HIRO's AntMaze layout, Nachum et al. 2018; here with the point mass of :mod:`sb3_hier.envs.point`)::
 
     #####
     #G..#      G: the goal, S: the start. The reward is −(straight-line distance to G), which pulls the agent

@@ -43,7 +43,8 @@ __all__ = [
     "PANDA_TORQUE_LIMITS",
     "HAND_BODY",
     "make_controller_config",
-    "cache_controller_limits",
+    "CACHED_LIMITS_CONTROLLER",
+    "cached_limits_controller_class",
 ]
 
 #: gymnasium task name -> robosuite environment name (Reach, PickPlaceTarget and ShapedLift, which is robosuite's Lift
@@ -97,8 +98,76 @@ GOAL_BLOCKS: dict[str, tuple[tuple[str, float], ...]] = {
 }
 _AXES = ("x", "y", "z")
 
+#: robosuite composite controller type (the config's ``"type"``) of :func:`cached_limits_controller_class`: robosuite's
+#: BASIC composite controller with its action limits computed once per controller load.
+CACHED_LIMITS_CONTROLLER = "SB3_HIER_BASIC_CACHED_LIMITS"
 
-def make_controller_config(controller: str = "JOINT_TORQUE", torque_scale: float = 0.05) -> dict[str, Any]:
+_CACHED_LIMITS_CLASS: type | None = None
+
+
+def cached_limits_controller_class() -> type:
+    """robosuite's BASIC composite controller, computing ``action_limits`` once per controller load instead of on
+    every read; registered with robosuite (``register_composite_controller``) as :data:`CACHED_LIMITS_CONTROLLER`.
+
+    robosuite 1.5.2 rebuilds the (constant) action limits whenever they are read: ``action_dim`` is derived from them
+    and asserted three times per physics substep (75 times per control step; the profile is in
+    docs/benchmarks_envs.md). A config whose ``"type"`` is :data:`CACHED_LIMITS_CONTROLLER` makes robosuite's own
+    factory (``composite_controller_factory``, called by every robot's ``_load_controller``) build this class, on
+    ``make`` and on every reset, soft or hard, as it builds ``CompositeController`` for ``"BASIC"``.
+
+    The limits are robosuite's own property's value: they depend only on the part controllers (their
+    ``control_limits``, ``control_dim`` and the grippers' dofs), which are created in ``load_controller_config`` and
+    fixed afterwards; the cache is cleared there, so a reload recomputes them. Every number the simulation computes is
+    unchanged (tested bit for bit against ``"BASIC"``).
+
+    Defined on first use (robosuite is an optional extra), once per process.
+    """
+    global _CACHED_LIMITS_CLASS
+    if _CACHED_LIMITS_CLASS is not None:
+        return _CACHED_LIMITS_CLASS
+    robosuite_import()
+    with require("robosuite", feature="the Panda envs, sb3_hier/Panda*-v0"):
+        from robosuite.controllers.composite.composite_controller import (
+            CompositeController,
+            register_composite_controller,
+        )
+
+    class CachedLimitsCompositeController(CompositeController):
+        """robosuite's BASIC composite controller with its action limits cached (see
+        :func:`cached_limits_controller_class`)."""
+
+        name = CACHED_LIMITS_CONTROLLER
+
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            self._cached_action_limits: tuple[np.ndarray, np.ndarray] | None = None
+            super().__init__(*args, **kwargs)
+
+        def load_controller_config(self, *args: Any, **kwargs: Any) -> None:
+            self._cached_action_limits = None
+            super().load_controller_config(*args, **kwargs)
+            self._cached_action_limits = None  # new part controllers: the next read computes the limits again
+
+        @property
+        def action_limits(self) -> tuple[np.ndarray, np.ndarray]:
+            if self._cached_action_limits is None:
+                self._cached_action_limits = super().action_limits  # robosuite's own property, once
+            return self._cached_action_limits
+
+    # pickled by reference as sb3_hier.envs.panda.CachedLimitsCompositeController (the module's __getattr__)
+    CachedLimitsCompositeController.__qualname__ = CachedLimitsCompositeController.__name__
+    _CACHED_LIMITS_CLASS = register_composite_controller(CachedLimitsCompositeController)
+    return _CACHED_LIMITS_CLASS
+
+
+def __getattr__(name: str) -> Any:  # the class exists only once robosuite is imported
+    if name == "CachedLimitsCompositeController":
+        return cached_limits_controller_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def make_controller_config(
+    controller: str = "JOINT_TORQUE", torque_scale: float = 0.05, cache_action_limits: bool = True
+) -> dict[str, Any]:
     """Build a robosuite 1.5 composite controller config for the Panda's single arm plus its gripper.
 
     robosuite 1.5 only accepts composite configs; the BASIC composite for the Panda is loaded and its ``right`` part
@@ -108,6 +177,9 @@ def make_controller_config(controller: str = "JOINT_TORQUE", torque_scale: float
         gripper) or ``"OSC_POSITION"`` (Δpos 3 + gripper, orientation held).
     :param torque_scale: for JOINT_TORQUE, action ±1 maps to ±``torque_scale`` × :data:`PANDA_TORQUE_LIMITS`.
         robosuite's stock joint_torque.json uses ±0.1 N·m, with which the hand moves 0.1 mm in 2.5 s: unusable.
+    :param cache_action_limits: composite type :data:`CACHED_LIMITS_CONTROLLER` (registered with robosuite here)
+        instead of ``"BASIC"``: the same controller, its action limits computed once per load
+        (:func:`cached_limits_controller_class`).
     :return: the config dict for ``robosuite.make(..., controller_configs=...)``.
     """
     if controller not in CONTROLLERS:
@@ -137,6 +209,9 @@ def make_controller_config(controller: str = "JOINT_TORQUE", torque_scale: float
         part = load_part_controller_config(default_controller="OSC_POSITION")
     part["gripper"] = {"type": "GRIP"}
     cfg["body_parts"] = {"right": part}
+    if cache_action_limits:
+        cached_limits_controller_class()  # registers the type with robosuite
+        cfg["type"] = CACHED_LIMITS_CONTROLLER
     return cfg
 
 
@@ -167,7 +242,8 @@ class PandaEnv(gym.Env):
         ``success_threshold`` for Reach and PickPlace, ``lift_reward`` for Lift's dense lifting term (see
         :class:`sb3_hier.envs.reach.ShapedLift`), ``table_friction``, ``placement_initializer``).
     :param cache_action_limits: compute the controller's action limits once per reset instead of three times per
-        physics substep (see :func:`cache_controller_limits`); bit-identical results.
+        physics substep (robosuite builds :func:`cached_limits_controller_class` from the config's ``"type"``);
+        bit-identical results.
     :param goal_blocks: the sub-goal's observation blocks and their half-ranges in metres, e.g.
         ``(("eef_pos", 0.2),)``: what ``goal_dims="auto"``/``goal_range="auto"`` of the hierarchies read from
         :attr:`goal_spec`. ``None`` (default): the task's :data:`GOAL_BLOCKS`.
@@ -223,7 +299,7 @@ class PandaEnv(gym.Env):
 
         make_kwargs: dict[str, Any] = dict(
             robots="Panda",
-            controller_configs=make_controller_config(controller, torque_scale),
+            controller_configs=make_controller_config(controller, torque_scale, cache_action_limits=self._cache_limits),
             has_renderer=False,
             has_offscreen_renderer=render_mode == "rgb_array",
             use_camera_obs=False,
@@ -253,8 +329,6 @@ class PandaEnv(gym.Env):
                 ) from e
             raise
 
-        if self._cache_limits:
-            cache_controller_limits(self._env)
         blocks = ROBOT_BLOCKS + TASK_BLOCKS[task]
         self._obs_keys = tuple(key for _, key, _ in blocks)
         self.obs_layout: dict[str, tuple[int, int]] = {}
@@ -374,8 +448,6 @@ class PandaEnv(gym.Env):
             obs = env.reset()
         finally:
             env.hard_reset = self._hard_reset
-        if self._cache_limits:  # every robosuite reset builds new controllers
-            cache_controller_limits(env)
         self._t = 0
         return self._flat_obs(obs), {"is_success": self.is_success()}
 
@@ -411,37 +483,6 @@ class PandaEnv(gym.Env):
         if getattr(self, "_env", None) is not None:
             self._env.close()
             self._env = None
-
-
-_CACHED_LIMIT_CLASSES: dict[type, type] = {}
-
-
-def cache_controller_limits(robosuite_env: Any) -> None:
-    """Make each robot's composite controller compute ``action_limits`` once instead of on every call.
-
-    robosuite 1.5.2 rebuilds the (constant) action limits whenever they are read: ``action_dim`` is derived from them
-    and asserted three times per physics substep (75 times per control step; the profile is in
-    docs/benchmarks_envs.md). The limits depend only on the controller configuration, which is fixed between resets, so the
-    value the real property returns is stored and served from then on: every number the simulation computes is
-    unchanged (tested bit for bit). robosuite re-creates its controllers on every reset, so call this after each
-    reset; each controller class gets one cached subclass, and ``cls.__mro__`` keeps ``isinstance`` checks working.
-
-    :param robosuite_env: a robosuite robot environment.
-    """
-    for robot in robosuite_env.robots:
-        controller = robot.composite_controller
-        base = type(controller)
-        if base in _CACHED_LIMIT_CLASSES.values():
-            continue
-        limits = controller.action_limits  # computed by robosuite's own property, once
-        cached = _CACHED_LIMIT_CLASSES.get(base)
-        if cached is None:
-            cached = type(
-                f"{base.__name__}CachedLimits", (base,), {"action_limits": property(lambda self: self._sb3_hier_limits)}
-            )
-            _CACHED_LIMIT_CLASSES[base] = cached
-        controller._sb3_hier_limits = limits
-        controller.__class__ = cached
 
 
 def _looks_like_gl_error(e: BaseException) -> bool:

@@ -1,4 +1,4 @@
-"""Perturbation wrappers for the robosuite Panda envs (seed paper §5.2): external force, sensor noise, friction.
+"""Perturbation wrappers for the robosuite Panda envs (seed paper): external force, sensor noise, friction.
 
 Each is a plain :class:`gymnasium.Wrapper` around a :class:`~sb3_hier.envs.panda.PandaEnv` (or a wrapper chain over
 one), so they compose in any order, e.g. ``SensorNoise(ForceDisturbance(env, 10.0), 0.01)``. Each owns a numpy

@@ -41,10 +41,12 @@ def read_run(run_dir: str | Path) -> dict[str, Any]:
     return json.loads(path.read_text())
 
 
-def find_runs(paths: Sequence[str | Path]) -> list[Path]:
+def find_runs(paths: Sequence[str | Path], need_model: bool = True) -> list[Path]:
     """Run folders (holding ``run.json`` and ``model.zip``) at or below ``paths``, sorted.
 
     :param paths: run folders or roots of sweeps.
+    :param need_model: only folders with a ``model.zip`` (``False`` for what reads only the logs, e.g. the curves of
+        committed results, which keep no model binaries).
     :raises FileNotFoundError: when a path does not exist or nothing is found.
     """
     found: set[Path] = set()
@@ -52,9 +54,10 @@ def find_runs(paths: Sequence[str | Path]) -> list[Path]:
         if not p.exists():
             raise FileNotFoundError(f"{str(p)!r}: no such run folder or sweep root")
         candidates = [p] if (p / RUN_FILE).is_file() else [f.parent for f in p.rglob(RUN_FILE)]
-        found.update(c for c in candidates if c.name != CHECKPOINT_DIR and (c / MODEL_FILE).is_file())
+        found.update(c for c in candidates if c.name != CHECKPOINT_DIR and (not need_model or (c / MODEL_FILE).is_file()))
     if not found:
-        raise FileNotFoundError(f"no finished runs (run.json + model.zip) under {[str(p) for p in paths]}")
+        wanted = "run.json + model.zip" if need_model else "run.json"
+        raise FileNotFoundError(f"no finished runs ({wanted}) under {[str(p) for p in paths]}")
     return sorted(found)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import ast
 import inspect
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -177,8 +177,49 @@ def check_keys(algo: str, hyperparams: Mapping[str, Any], source: str) -> None:
     """
     valid = valid_keys(algo)
     for key in hyperparams:
-        if key not in valid:
+        group, dot, option = key.partition(".")
+        if dot and group in valid and group in LEVEL_OPTIONS:
+            options = LEVEL_OPTIONS[group]()
+            if option not in options:
+                raise ConfigError(f"{source}: {key!r}: {group} has no option {option!r}; valid: {_listing(options)}")
+        elif key not in valid:
             raise ConfigError(f"{source}: unknown hyperparameter {key!r} for --algo {algo}; valid: {_listing(valid)}")
+
+
+def _level_options(config_class_name: str) -> Callable[[], set[str]]:
+    def options() -> set[str]:
+        import dataclasses
+
+        from sb3_hier.common import config as level_config
+
+        return {f.name for f in dataclasses.fields(getattr(level_config, config_class_name))}
+
+    return options
+
+
+#: the dict-valued arguments whose single options ``--hparam GROUP.OPTION=VALUE`` sets (merged, not replaced)
+LEVEL_OPTIONS: dict[str, Callable[[], set[str]]] = {
+    "manager_kwargs": _level_options("ManagerConfig"),
+    "worker_kwargs": _level_options("WorkerConfig"),
+}
+
+
+def merge_overrides(hyperparams: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """``hyperparams`` with ``overrides`` applied: ``manager_kwargs.gradient_steps=-1`` sets one option of the
+    config's ``manager_kwargs`` and keeps its others; any other key replaces the config's value.
+
+    :param hyperparams: a config entry (not modified).
+    :param overrides: checked overrides (:func:`check_keys`).
+    :return: the merged entry.
+    """
+    merged = dict(hyperparams)
+    for key, value in overrides.items():
+        group, dot, option = key.partition(".")
+        if dot and group in LEVEL_OPTIONS:
+            merged[group] = {**(merged.get(group) or {}), option: value}
+        else:
+            merged[key] = value
+    return merged
 
 
 # YAML / JSON spellings of the three constants: ``--env-kwarg continuing_task=true`` must not arrive as the string "true"
@@ -260,8 +301,8 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
         ``monitor_kwargs``, ``policy``.
     :raises ConfigError: on a bad value.
     """
-    hp = dict(hyperparams)
-    check_keys(algo, hp, source="config")
+    check_keys(algo, hyperparams, source="config")
+    hp = merge_overrides({}, hyperparams)  # "manager_kwargs.gradient_steps" -> manager_kwargs["gradient_steps"]
     run: dict[str, Any] = {
         "n_timesteps": hp.pop("n_timesteps", None),
         "n_envs": int(hp.pop("n_envs", 1)),

@@ -44,7 +44,7 @@ def learning_curves(runs: Sequence[str | Path]) -> list[dict[str, Any]]:
     :raises FileNotFoundError: when no run has evaluations.
     """
     groups: dict[tuple[str, str], list[list[dict[str, float]]]] = defaultdict(list)
-    for run_dir in find_runs(runs):
+    for run_dir in find_runs(runs, need_model=False):  # the curves need only the logs
         evals = read_evaluations(run_dir / EVAL_FILE)
         if evals:
             meta = read_run(run_dir)
@@ -88,7 +88,7 @@ def steps_to_success(runs: Sequence[str | Path], threshold: float = 0.9) -> list
     :return: rows with ``STEPS_COLUMNS``; ``timesteps`` and ``wall_seconds`` are ``None`` where it was never reached.
     """
     rows = []
-    for run_dir in find_runs(runs):
+    for run_dir in find_runs(runs, need_model=False):  # the curves need only the logs
         evals = read_evaluations(run_dir / EVAL_FILE)
         if not evals:
             continue

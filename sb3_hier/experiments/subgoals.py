@@ -249,7 +249,7 @@ def record_episode(model: Any, env: gym.Env, seed: int = 10_000, mode: str = "de
         seed=int(seed),
         mode=mode,
         manager_period=policy.manager_period,
-        goal_dims=policy.goal_dims.copy(),
+        goal_dims=policy.goal_box.dims.copy(),
     )
 
 

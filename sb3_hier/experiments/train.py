@@ -28,7 +28,6 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
-from sb3_hier.common.buffers import grow_replay_buffer
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.common.extras import require
 from sb3_hier.experiments import config as cfg
@@ -44,6 +43,7 @@ from sb3_hier.experiments.common import (
     git_dirty,
     make_env,
 )
+from sb3_hier.experiments.resume import enlarged_replay_buffer
 
 with require("zoo", feature=__name__):
     import tensorboard  # noqa: F401  (SB3 writes each run's TensorBoard log, tb/)
@@ -219,8 +219,20 @@ def save_checkpoint(model: BaseAlgorithm, out: Path) -> None:
     (ckpt / "state.json").write_text(json.dumps({"num_timesteps": int(model.num_timesteps)}))
 
 
-#: settings a resumed run may change: the buffers grow to the new budget (:func:`grow_resumed_buffers`)
-RESUMABLE_CHANGES = ("buffer_size", "manager_buffer_size")
+#: settings a resumed run may change, as (level dict or None, key): the buffers grow to the new budget
+#: (:func:`grow_resumed_buffers`)
+RESUMABLE_CHANGES = ((None, "buffer_size"), ("manager_kwargs", "buffer_size"))
+
+
+def _without_resumable(hyperparams: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``hyperparams`` without the settings a resumed run may change (:data:`RESUMABLE_CHANGES`)."""
+    out = dict(hyperparams or {})
+    for group, key in RESUMABLE_CHANGES:
+        if group is None:
+            out.pop(key, None)
+        elif isinstance(out.get(group), Mapping):
+            out[group] = {k: v for k, v in out[group].items() if k != key}
+    return out
 
 
 def check_resumed_settings(previous: Mapping[str, Any], resolved: Mapping[str, Any], out: Path) -> None:
@@ -238,8 +250,7 @@ def check_resumed_settings(previous: Mapping[str, Any], resolved: Mapping[str, A
     for section in ("policy", "n_envs", "env_kwargs", "hyperparams"):
         old, new = previous.get(section), resolved.get(section)
         if section == "hyperparams":
-            old = {k: v for k, v in (old or {}).items() if k not in RESUMABLE_CHANGES}
-            new = {k: v for k, v in (new or {}).items() if k not in RESUMABLE_CHANGES}
+            old, new = _without_resumable(old), _without_resumable(new)
             keys = sorted(set(old) | set(new))
             unset = "(unset)"
             changed += [f"{k}: {old.get(k, unset)!r} -> {new.get(k, unset)!r}" for k in keys if old.get(k) != new.get(k)]
@@ -253,11 +264,12 @@ def check_resumed_settings(previous: Mapping[str, Any], resolved: Mapping[str, A
 
 
 def grow_resumed_buffers(model: BaseAlgorithm, model_kwargs: Mapping[str, Any]) -> None:
-    """Enlarge a resumed model's replay buffers to this call's ``buffer_size`` / ``manager_buffer_size``.
+    """Enlarge a resumed model's replay buffers to this call's ``buffer_size`` / ``manager_kwargs["buffer_size"]``.
 
     ``train`` caps the buffers at the run's steps; the checkpoint keeps the capacity of the call that started the
     run, so a run resumed with more steps would overwrite its oldest transitions where one uninterrupted run keeps
-    them. Buffers never shrink.
+    them. Buffers never shrink. The SB3 replay buffer is replaced by a larger one that SB3's ``add()`` filled with the
+    stored transitions (:func:`sb3_hier.experiments.resume.enlarged_replay_buffer`).
 
     :param model: the loaded model with its loaded buffers.
     :param model_kwargs: this call's resolved algorithm arguments.
@@ -265,19 +277,24 @@ def grow_resumed_buffers(model: BaseAlgorithm, model_kwargs: Mapping[str, Any]) 
     wanted = int(model_kwargs.get("buffer_size", 0))
     buffer = getattr(model, "replay_buffer", None)
     if buffer is not None and wanted > buffer.buffer_size * buffer.n_envs:
-        if grow_replay_buffer(buffer, wanted):
+        grown = enlarged_replay_buffer(buffer, wanted)
+        if grown is not None:
+            model.replay_buffer = grown  # type: ignore[attr-defined]
             model.buffer_size = wanted  # type: ignore[attr-defined]
         else:
             warnings.warn(
-                f"buffer_size={wanted}: a replay buffer with optimize_memory_usage keeps its checkpoint's size "
-                f"{buffer.buffer_size * buffer.n_envs}, so the oldest transitions are overwritten past it",
+                f"buffer_size={wanted}: a {type(buffer).__name__} (not one of SB3's ReplayBuffer/DictReplayBuffer) keeps "
+                f"its checkpoint's size {buffer.buffer_size * buffer.n_envs}, so the oldest transitions are overwritten "
+                "past it",
                 stacklevel=2,
             )
     manager = getattr(model, "manager_buffer", None)
-    wanted_manager = int(model_kwargs.get("manager_buffer_size", 0))
+    wanted_manager = int((model_kwargs.get("manager_kwargs") or {}).get("buffer_size", 0))
     if manager is not None and wanted_manager > manager.buffer_size:
         manager.grow(wanted_manager)
-        model.manager_buffer_size = wanted_manager  # type: ignore[attr-defined]
+        # the saved options say what the buffer now holds, so a later load builds it at this size
+        model.manager_kwargs = {**(model.manager_kwargs or {}), "buffer_size": wanted_manager}  # type: ignore[attr-defined]
+        model.manager_config.buffer_size = wanted_manager  # type: ignore[attr-defined]
 
 
 def _jsonable(value: Any) -> Any:
@@ -406,8 +423,7 @@ def train(
     else:
         overrides = cfg.parse_overrides(hparams or (), algo)
     cfg.check_keys(algo, overrides, source="hparams")
-    raw = cfg.load_config(algo, env, config)
-    raw.update(overrides)
+    raw = cfg.merge_overrides(cfg.load_config(algo, env, config), overrides)
     if n_envs is not None:
         raw["n_envs"] = n_envs
     probe_kwargs = {**dict(cfg._evaluate_expression("env_kwargs", raw.get("env_kwargs")) or {}), **(env_kwargs or {})}
@@ -420,9 +436,11 @@ def train(
     if total <= 0:
         raise cfg.ConfigError(f"--timesteps {timesteps!r}: must be > 0 (or set n_timesteps in the config)")
     if cap_buffers:
-        for key in ("buffer_size", "manager_buffer_size"):
-            if key in model_kwargs and int(model_kwargs[key]) > total:
-                model_kwargs[key] = max(total, 1000)
+        if int(model_kwargs.get("buffer_size", 0)) > total:
+            model_kwargs["buffer_size"] = max(total, 1000)
+        manager_kwargs = model_kwargs.get("manager_kwargs") or {}
+        if algo.startswith("h") and int(manager_kwargs.get("buffer_size", 200_000)) > total:  # 200k: ManagerConfig's default
+            model_kwargs["manager_kwargs"] = {**manager_kwargs, "buffer_size": max(total, 1000)}
     if model_kwargs.get("overlap_updates_with_env") and vec_env != "subproc":
         # in-process envs compute inside step_wait: the deferred updates would only run later, never alongside
         raise cfg.ConfigError(

@@ -6,11 +6,13 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
+from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
+from sb3_hier.common.overlap import OverlappedTraining
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.updates import deterministic_update
 from sb3_hier.common.validation import check_float
@@ -19,13 +21,12 @@ from sb3_hier.hddpg.policies import HierarchicalDDPGPolicy
 SelfHierarchicalDDPG = TypeVar("SelfHierarchicalDDPG", bound="HierarchicalDDPG")
 
 
-class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
+class HierarchicalDDPG(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
     """HierarchicalSAC with the worker replaced by DDPG (deterministic actor, one critic, Gaussian action noise).
 
     Only the worker differs: its update is SB3's TD3 step with one critic, no target smoothing and no policy delay
     (i.e. DDPG), and the relabeling scores goals with HIRO's Gaussian surrogate around the deterministic action.
-
-    All arguments of :class:`~sb3_hier.common.hierarchy.HierarchicalOffPolicyAlgorithm`, plus:
+    The arguments are :class:`~sb3_hier.hsac.HierarchicalSAC`'s without its entropy options, plus:
 
     :param action_noise_std: std of the Gaussian exploration noise on the worker's scaled actions (used when
         ``action_noise`` is not given, and as the σ of the relabeling surrogate).
@@ -40,34 +41,70 @@ class HierarchicalDDPG(HierarchicalOffPolicyAlgorithm):
         self,
         policy: str | type[HierarchicalPolicy] = "MlpPolicy",
         env: GymEnv | str | None = None,
+        learning_rate: float | Schedule = 3e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 256,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        optimize_memory_usage: bool = False,
+        action_noise_std: float = 0.1,
         goal_dims: str | list[int] | np.ndarray = "auto",
         goal_range: str | float | list[float] | np.ndarray = "auto",
         manager_period: int = 10,
-        learning_rate: float | Schedule = 3e-4,
-        action_noise_std: float = 0.1,
-        action_noise: ActionNoise | None = None,
-        **kwargs: Any,
+        manager_kwargs: dict[str, Any] | None = None,
+        worker_kwargs: dict[str, Any] | None = None,
+        overlap_updates_with_env: bool = False,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
     ) -> None:
         self.action_noise_std = action_noise_std
-        init_model = kwargs.pop("_init_setup_model", True)
         super().__init__(
             policy,
             env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            train_freq,
+            gradient_steps,
+            action_noise,
+            replay_buffer_class,
+            replay_buffer_kwargs,
+            optimize_memory_usage,
             goal_dims,
             goal_range,
             manager_period,
-            learning_rate,
-            action_noise=action_noise,
-            _init_setup_model=False,
-            **kwargs,
+            manager_kwargs,
+            worker_kwargs,
+            overlap_updates_with_env,
+            policy_kwargs,
+            stats_window_size,
+            tensorboard_log,
+            verbose,
+            seed,
+            device,
+            _init_setup_model,
         )
-        if init_model:
-            check_float("action_noise_std", self.action_noise_std, minimum=0.0, strict=True)
-            if self.action_noise is None:
-                n_actions = int(np.prod(self.action_space.shape))  # type: ignore[arg-type]
-                self.action_noise = NormalActionNoise(np.zeros(n_actions), self.action_noise_std * np.ones(n_actions))
-            self._validate_configuration()
-            self._setup_model()
+
+    def _validate_configuration(self) -> None:
+        super()._validate_configuration()
+        check_float("action_noise_std", self.action_noise_std, minimum=0.0, strict=True)
+        if self.action_noise is None:
+            n_actions = int(np.prod(self.action_space.shape))  # type: ignore[arg-type]
+            self.action_noise = NormalActionNoise(np.zeros(n_actions), self.action_noise_std * np.ones(n_actions))
 
     def _policy_constructor_kwargs(self) -> dict[str, Any]:
         return {**super()._policy_constructor_kwargs(), "exploration_std": float(self.action_noise_std)}

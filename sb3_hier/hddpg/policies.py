@@ -23,8 +23,7 @@ class HierarchicalDDPGPolicy(HierarchicalPolicy):
     worker_policy_class = TD3Policy
 
     def __init__(self, *args, exploration_std: float = 0.1, **kwargs) -> None:
-        kwargs.setdefault("worker_kwargs", {})
-        kwargs["worker_kwargs"] = {"n_critics": 1, **(kwargs["worker_kwargs"] or {})}
+        kwargs["worker_net_kwargs"] = {"n_critics": 1, **(kwargs.get("worker_net_kwargs") or {})}
         self.exploration_std = float(exploration_std)
         super().__init__(*args, **kwargs)
 

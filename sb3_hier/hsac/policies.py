@@ -5,6 +5,7 @@ from __future__ import annotations
 import torch as th
 from stable_baselines3.sac.policies import Actor, SACPolicy
 
+from sb3_hier.common.log_likelihood import squashed_gaussian_log_prob
 from sb3_hier.common.policies import HierarchicalPolicy
 
 
@@ -24,10 +25,8 @@ class HierarchicalSACPolicy(HierarchicalPolicy):
         :param actions: scaled actions, ``(N, act_dim)``.
         """
         actor: Actor = self.worker.actor
-        mean, log_std, kwargs = actor.get_action_dist_params(worker_obs)
-        dist = actor.action_dist.proba_distribution(mean, log_std, **kwargs)
-        # SB3's TanhBijector clips |a| to 1 − eps before atanh, so actions stored at the bounds stay finite
-        return dist.log_prob(actions)
+        # SB3's log_prob, computed without its distribution objects (common/log_likelihood.py: same numbers, faster)
+        return squashed_gaussian_log_prob(actor, worker_obs, actions)
 
 
 MlpPolicy = HierarchicalSACPolicy

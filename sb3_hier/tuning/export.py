@@ -1,13 +1,13 @@
-"""Exports of a study: best hyperparameters as a ``zoo_configs`` file, a trial table, Optuna's plots, a summary.
+"""Exports of a study: best hyperparameters as a ``zoo_configs`` file, a trial table, Optuna's plots.
 
-Files written into the output folder:
+Files written into the output folder (all of them, plus ``summary.json``, by
+:func:`sb3_hier.tuning.summary.export_study`; this module imports neither it nor :mod:`~sb3_hier.tuning.study`):
 
 - ``best_<algo>.yml``: the base config entry of the env with the best trial's hyperparameters, in rl-zoo3's
   format (``sb3-hier train --config best_hsac.yml`` or ``python -m sb3_hier.zoo train -conf best_hsac.yml``).
 - ``trials.csv`` / ``trials.md``: one row per trial (state, value, success, return, last reported step, duration,
   reason of a failure or pruning, hyperparameters).
 - ``optimization_history.png``, ``param_importances.png``, ``intermediate_values.png`` (matplotlib, Agg backend).
-- ``summary.json``: counts by state, wall time, best trial, storage and the ``optuna-dashboard`` command.
 """
 
 from __future__ import annotations
@@ -49,10 +49,8 @@ def best_config(study: optuna.Study, algo: str, env: str, config: str | Path | N
 
     if not study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
         raise ValueError(f"study {study.study_name!r}: no completed trial yet, so no best parameters")
-    entry = cfg.load_config(algo, env, config)
-    hp = study.best_trial.user_attrs.get("hyperparams") or {}
-    for key, value in hp.items():
-        entry[key] = value
+    # a level's option ("manager_kwargs.learning_rate") goes into the entry's dict, as --hparam does it
+    entry = cfg.merge_overrides(cfg.load_config(algo, env, config), study.best_trial.user_attrs.get("hyperparams") or {})
     return {key: _yaml_value(key, value) for key, value in entry.items()}
 
 
@@ -174,49 +172,3 @@ def write_plots(study: optuna.Study, out: str | Path) -> dict[str, str]:
             result[name] = f"skipped: {type(e).__name__}: {e}"
             plt.close("all")
     return result
-
-
-def export_study(
-    study: optuna.Study, settings: Any, wall_seconds: float | None = None
-) -> tuple[dict[str, str], dict[str, Any] | None]:
-    """Write all exports of ``study`` into ``settings.out``; return ``(files, best)``.
-
-    :param study: the study.
-    :param settings: its :class:`~sb3_hier.tuning.study.TuneSettings`.
-    :param wall_seconds: wall time of this invocation (recorded in the summary).
-    """
-    from sb3_hier.tuning.study import settings_dict, trial_counts
-
-    out = Path(settings.out)
-    out.mkdir(parents=True, exist_ok=True)
-    files: dict[str, str] = {}
-    best: dict[str, Any] | None = None
-    if study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
-        path = write_best_config(study, settings.algo, settings.env, out / f"best_{settings.algo}.yml", settings.config)
-        files["best_config"] = str(path)
-        bt = study.best_trial
-        best = {
-            "number": bt.number,
-            "value": bt.value,
-            "success_rate": bt.user_attrs.get("success_rate"),
-            "mean_return": bt.user_attrs.get("mean_return"),
-            "params": jsonable(bt.params),
-            "hyperparams": bt.user_attrs.get("hyperparams"),
-        }
-    csv_path, md_path = write_tables(study, out)
-    files["trials_csv"], files["trials_md"] = str(csv_path), str(md_path)
-    files.update(write_plots(study, out))
-    spec = settings.spec
-    summary = {
-        "study_name": study.study_name,
-        "storage": spec.display,
-        "dashboard": f"optuna-dashboard {spec.display}",
-        "counts": trial_counts(study),
-        "wall_seconds_this_run": None if wall_seconds is None else round(wall_seconds, 1),
-        "best": best,
-        "settings": jsonable(settings_dict(settings)),
-        "files": files,
-    }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    files["summary"] = str(out / "summary.json")
-    return files, best

@@ -39,8 +39,15 @@ RAW_TO_KEY: dict[str, str] = {
     "ent_coef_mode": "ent_coef",
     "ent_coef_value": "ent_coef",
     "goal_range_scale": "goal_range",
-    "relabel_mode": "relabel_threshold",
+    "relabel_mode": "manager_kwargs.relabel_threshold",
+    "manager_learning_rate": "manager_kwargs.learning_rate",
+    "manager_batch_size": "manager_kwargs.batch_size",
+    "manager_reward_scale": "manager_kwargs.reward_scale",
+    "intrinsic_reward_scale": "worker_kwargs.intrinsic_reward_scale",
 }
+
+#: raw parameters that set one option of a level (``manager_kwargs`` / ``worker_kwargs``)
+_LEVEL_RAW = ("manager_learning_rate", "manager_batch_size", "manager_reward_scale", "intrinsic_reward_scale")
 
 SamplerFn = Callable[..., dict[str, Any]]
 ConverterFn = Callable[..., dict[str, Any]]
@@ -111,12 +118,10 @@ def _entropy(s: _Suggest) -> None:
 
 
 def _convert_common(params: Mapping[str, Any], out: dict[str, Any]) -> None:
-    for key in ("learning_rate", "batch_size", "tau", "manager_period", "manager_learning_rate", "manager_batch_size"):
+    # a level's option comes out as "manager_kwargs.learning_rate": merged into the config's manager_kwargs
+    for key in ("learning_rate", "batch_size", "tau", "manager_period", "action_noise_std", "noise_std", *_LEVEL_RAW):
         if key in params:
-            out[key] = params[key]
-    for key in ("intrinsic_reward_scale", "manager_reward_scale", "action_noise_std", "noise_std"):
-        if key in params:
-            out[key] = params[key]
+            out[RAW_TO_KEY.get(key, key)] = params[key]
     if "one_minus_gamma" in params:
         out["gamma"] = 1.0 - float(params["one_minus_gamma"])
     if "net_arch" in params:
@@ -127,7 +132,8 @@ def _convert_common(params: Mapping[str, Any], out: dict[str, Any]) -> None:
     if "ent_coef_mode" in params:
         out["ent_coef"] = "auto" if params["ent_coef_mode"] == "auto" else float(params["ent_coef_value"])
     if "relabel_mode" in params:
-        out["relabel_threshold"] = None if params["relabel_mode"] == "argmax" else float(params["relabel_threshold"])
+        threshold = None if params["relabel_mode"] == "argmax" else float(params["relabel_threshold"])
+        out[RAW_TO_KEY["relabel_mode"]] = threshold
 
 
 def _convert_goal_range(params: Mapping[str, Any], additional_args: Mapping[str, Any] | None, out: dict[str, Any]) -> None:
@@ -300,9 +306,34 @@ def search_space(algo: str) -> SearchSpace:
 ZOO_TUNED_ALGOS = ("hsac", "hddpg")
 
 
+def nest_level_options(hyperparams: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"manager_kwargs.learning_rate": x}`` as ``{"manager_kwargs": {"learning_rate": x}}``, the constructor's form.
+
+    rl-zoo3 passes sampled hyperparameters to the constructor as they are (over its config entry, a whole
+    ``manager_kwargs`` replacing the entry's); ``sb3-hier tune`` merges the dotted form into the entry instead.
+
+    :param hyperparams: hyperparameters, possibly with dotted level options.
+    """
+    out: dict[str, Any] = {}
+    for key, value in hyperparams.items():
+        group, dot, option = key.partition(".")
+        if dot:
+            out.setdefault(group, {})[option] = value
+        else:
+            out[key] = value
+    return out
+
+
+def _zoo_sampler(sample: SamplerFn) -> SamplerFn:
+    def sampler(*args: Any, **kwargs: Any) -> dict[str, Any]:
+        return nest_level_options(sample(*args, **kwargs))
+
+    return sampler
+
+
 def _zoo_converter(convert: ConverterFn) -> Callable[[dict[str, Any]], dict[str, Any]]:
     def converter(params: dict[str, Any]) -> dict[str, Any]:
-        return convert(params)
+        return nest_level_options(convert(params))
 
     return converter
 
@@ -318,7 +349,7 @@ def register_with_rl_zoo3() -> dict[str, SamplerFn]:
     with require("zoo", feature="register_with_rl_zoo3"):
         import rl_zoo3.hyperparams_opt as hpo
 
-    samplers = {name: SEARCH_SPACES[name].sample for name in ZOO_TUNED_ALGOS}
+    samplers = {name: _zoo_sampler(SEARCH_SPACES[name].sample) for name in ZOO_TUNED_ALGOS}
     hpo.HYPERPARAMS_SAMPLER.update(samplers)
     for name in ZOO_TUNED_ALGOS:
         hpo.HYPERPARAMS_CONVERTER[name] = _zoo_converter(SEARCH_SPACES[name].convert)  # type: ignore[assignment]

@@ -19,19 +19,22 @@ import sys
 import time
 import warnings
 import zlib
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from sb3_hier.common.extras import require
-from sb3_hier.tuning.objective import FAILURE_ATTR, INTERRUPTED_ATTR, Objective
+from sb3_hier.tuning.objective import INTERRUPTED_ATTR, Objective
 from sb3_hier.tuning.spaces import PRUNERS, SAMPLERS, search_space
 from sb3_hier.tuning.storage import ClaimLock, StorageSpec, make_storage, parse_storage
+
+# counts / settings_dict are re-exported: they lived here before the exports moved out (tuning/summary.py)
+from sb3_hier.tuning.summary import counts, export_study, settings_dict, trial_counts  # noqa: F401
 
 with require("tune", feature=__name__):
     import optuna
     from optuna.storages import BaseStorage
-    from optuna.trial import FrozenTrial, TrialState
+    from optuna.trial import TrialState
 
 
 @dataclass
@@ -158,25 +161,6 @@ def make_pruner(name: str, timesteps: int, n_evaluations: int, startup_trials: i
     if name == "none":
         return optuna.pruners.NopPruner()
     raise ValueError(f"--pruner {name!r}: valid: {', '.join(PRUNERS)}")
-
-
-def counts(trial: FrozenTrial) -> bool:
-    """True when ``trial`` counts towards ``--trials``: COMPLETE, PRUNED, or FAIL with a recorded reason."""
-    if trial.state in (TrialState.COMPLETE, TrialState.PRUNED):
-        return True
-    return trial.state == TrialState.FAIL and FAILURE_ATTR in trial.user_attrs
-
-
-def trial_counts(study: optuna.Study) -> dict[str, int]:
-    """Trials by state (``done`` = those that count towards ``--trials``)."""
-    trials = study.get_trials(deepcopy=False)
-    out = {s.name.lower(): 0 for s in TrialState}
-    for t in trials:
-        out[t.state.name.lower()] += 1
-    out["done"] = sum(counts(t) for t in trials)
-    out["diverged"] = sum(1 for t in trials if t.state == TrialState.FAIL and FAILURE_ATTR in t.user_attrs)
-    out["total"] = len(trials)
-    return out
 
 
 def claim(study: optuna.Study, n_trials: int, heartbeat: bool) -> str:
@@ -415,8 +399,6 @@ def tune(settings: TuneSettings, export: bool = True) -> TuneResult:
         files: dict[str, str] = {}
         best = None
         if export:
-            from sb3_hier.tuning.export import export_study
-
             files, best = export_study(study, settings, wall_seconds=time.perf_counter() - start)
     except KeyboardInterrupt:
         interrupted = True
@@ -425,8 +407,3 @@ def tune(settings: TuneSettings, export: bool = True) -> TuneResult:
         if guard is not None:
             guard.close()
     return TuneResult(settings.name, spec.display, c, round(time.perf_counter() - start, 1), files, interrupted, best)
-
-
-def settings_dict(s: TuneSettings) -> dict[str, Any]:
-    """``s`` as a plain dict (for the exported summary)."""
-    return asdict(s)

@@ -1,5 +1,5 @@
 # The seed paper's Table 1, unchanged: `sb3-hier train --algo hddpg --config zoo_configs/table1/hddpg.yml`.
-# zoo_configs/hddpg.yml holds the project's defaults, which depart from it where docs/benchmarks.md §2 measured why.
+# zoo_configs/hddpg.yml holds the project's defaults, which depart from it where docs/benchmarks.md measured why.
 # HierarchicalDDPG (deterministic-worker ablation) hyperparameters in rl-zoo3's format (seed paper Table 1).
 # Read by `sb3-hier train --algo hddpg --config zoo_configs/hddpg.yml` and by
 # `python -m sb3_hier.zoo train --algo hddpg --env <id> -conf zoo_configs/hddpg.yml`.
@@ -13,17 +13,19 @@ default: &default
   batch_size: 256
   buffer_size: 1000000
   action_noise_std: 0.1               # worker Gaussian exploration noise (fraction of the action range)
-  manager_learning_rate: !!float 1e-4
-  manager_gradient_steps: -1          # one manager step per manager transition (HIRO)
-  manager_ent_coef_learning_rate: null # the manager's lr
-  manager_target_entropy: auto        # -goal_dim (SB3's default)
-  worker_bootstraps_through_termination: false
-  manager_batch_size: 128
-  manager_buffer_size: 200000
+  manager_kwargs: &manager
+    learning_rate: !!float 1e-4
+    gradient_steps: -1          # one manager step per manager transition (HIRO)
+    ent_coef_learning_rate: null # the manager's lr
+    target_entropy: auto        # -goal_dim (SB3's default)
+    batch_size: 128
+    buffer_size: 200000
+    gamma: 0.99
+    tau: 0.005
+  worker_kwargs: &worker
+    bootstraps_through_termination: false
   gamma: 0.99
-  manager_gamma: 0.99
   tau: 0.005
-  manager_tau: 0.005
   learning_starts: 10000
   policy_kwargs: "dict(net_arch=[256, 256])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"

@@ -1,6 +1,6 @@
 # The seed paper's Table 1, unchanged: `sb3-hier train --algo sac --config zoo_configs/table1/sac.yml`.
-# zoo_configs/sac.yml holds the project's defaults, which depart from it where docs/benchmarks.md §2 measured why.
-# Flat SAC baseline (SB3's own SAC) with the worker's settings of the seed paper's Table 1 (seed §4.2: identical
+# zoo_configs/sac.yml holds the project's defaults, which depart from it where docs/benchmarks.md measured why.
+# Flat SAC baseline (SB3's own SAC) with the worker's settings of the seed paper's Table 1 (seed.2: identical
 # architectures). `sb3-hier train --algo sac --config zoo_configs/sac.yml`, or rl-zoo3's own `--algo sac`.
 # Panda tasks use OSC_POSE; zoo_configs/torque/sac.yml is the paper-faithful JOINT_TORQUE option.
 default: &default

@@ -1,4 +1,4 @@
-# Paper-faithful option: the Panda tasks with joint-torque control (seed §4.1), otherwise identical to
+# Paper-faithful option: the Panda tasks with joint-torque control (seed.1), otherwise identical to
 # zoo_configs/ddpg.yml. Expect far slower learning than OSC_POSE (robosuite's own benchmark: joint-space Lift
 # took 0.3-1M steps to pass return 300 and stayed unstable). Use: --config zoo_configs/torque/ddpg.yml
 default: &default
@@ -25,7 +25,7 @@ sb3_hier/PointMassDense-v0:
   <<: *point
 
 # Reach: rl-zoo3's settings for reaching tasks (FetchReach / PandaReach: gamma 0.95, lr 1e-3, tau 0.05), horizon
-# 50 and small networks, the same for every algorithm (docs/benchmarks.md §3).
+# 50 and small networks, the same for every algorithm (docs/benchmarks.md).
 sb3_hier/PandaReach-v0:
   <<: *default
   n_timesteps: !!float 3e4
