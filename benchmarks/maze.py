@@ -4,16 +4,18 @@ Each run trains in chunks of ``--eval-freq`` env steps; after each chunk it eval
 (seeds 10000+k) in up to three modes: ``det`` (both levels deterministic: what a user ships), ``stoch`` (both levels
 sample; for flat SAC: the stochastic actor) and, for hierarchical agents, ``smgr`` (sampled sub-goals, deterministic
 worker). A run appends one JSON line per evaluation to
-``OUT/runs/<variant>_<seed>.jsonl`` and saves a checkpoint (model + replay buffers) next to it, so a killed run
-resumes where it stopped and a finished one is skipped (with ``--keep-buffers`` a finished run keeps its buffer too,
-so a later call with a larger ``--timesteps`` continues it). ``OUT/summary.json`` has the final figures and steps to
-90% deterministic success; ``OUT/curves.png`` the curves.
+``OUT/runs/<variant>_<seed>.jsonl`` and saves a checkpoint (model zip + replay buffers) in ``--checkpoint-dir``
+(default: next to the log), so a killed run resumes where it stopped and a finished one is skipped (with
+``--keep-buffers`` a finished run keeps its buffer too, so a later call with a larger ``--timesteps`` continues it).
+``OUT/summary.json`` has the final figures and steps to 90% deterministic success; ``OUT/curves.png`` the curves.
+With ``--out results/...`` give a ``--checkpoint-dir`` outside ``results/``: results hold data, not model binaries.
 
-A variant is ``NAME=ALGO:JSON`` (ALGO one of hsac, hddpg, sac, ddpg; JSON the constructor kwargs), or a preset name
-(see ``PRESETS``)::
+A variant is ``NAME=ALGO:JSON`` (ALGO one of hsac, hddpg, sac, ddpg; JSON the constructor kwargs, per-level options
+nested in ``manager_kwargs`` / ``worker_kwargs`` as in the constructor), or a preset name (see ``PRESETS``)::
 
-    OMP_NUM_THREADS=1 python benchmarks/maze.py --env sb3_hier/PointUMaze-v0 --variants sac hsac \
-        --seeds 0 1 2 --timesteps 50000 --jobs 2 --out results/maze/umaze
+    OMP_NUM_THREADS=1 python benchmarks/maze.py --env sb3_hier/PointUMaze-v0 --seeds 0 1 2 --timesteps 50000 --jobs 2 \
+        --variants sac hsac 'hiro=hsac:{"manager_kwargs": {"gradient_steps": -1}}' \
+        --out results/maze/umaze --checkpoint-dir runs/maze/umaze
 """
 
 from __future__ import annotations
@@ -96,8 +98,11 @@ def run_one(name: str, algo: str, kwargs: dict[str, Any], seed: int, args: dict[
 
     th.set_num_threads(1)
     out = Path(args["out"]) / "runs"
+    checkpoints = Path(args["checkpoint_dir"]) if args.get("checkpoint_dir") else out
     out.mkdir(parents=True, exist_ok=True)
-    log, model_zip, buffer_pkl = run_paths(out, name, seed)
+    checkpoints.mkdir(parents=True, exist_ok=True)
+    log = run_paths(out, name, seed)[0]
+    _, model_zip, buffer_pkl = run_paths(checkpoints, name, seed)
     rows = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
     if rows and rows[-1]["timesteps"] >= args["timesteps"]:
         return rows
@@ -242,6 +247,12 @@ def main() -> None:
     parser.add_argument("--net-arch", type=int, nargs="+", default=[256, 256])
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument(
+        "--checkpoint-dir",
+        type=Path,
+        default=None,
+        help="where each run's model zip and replay buffer go (default: OUT/runs, next to its log)",
+    )
     parser.add_argument(
         "--keep-buffers",
         action="store_true",

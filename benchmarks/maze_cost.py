@@ -6,10 +6,10 @@ process: robust to other jobs on the machine, unlike wall time). Each model firs
 
     OMP_NUM_THREADS=1 python benchmarks/maze_cost.py --env sb3_hier/PointMass-v0 --net-arch 256 256
 
-``--buffer-steps N`` times the steps once N warm-up steps fill the buffers (the relabeling cache's hit rate falls as
-the manager buffer grows), after a further ``relabel_max_age`` + 300 training steps bring the cache to its steady
-state; ``hsac-relabel-cache`` is the defaults with ``relabel_max_age=--relabel-max-age``. ``--manager-batch-sizes 32 16``
-adds one row per size: the defaults with that ``manager_batch_size`` (fewer transitions to relabel per manager update).
+``--buffer-steps N`` times the steps once N warm-up steps fill the buffers, after ``--settle`` further training steps.
+``--manager-batch-sizes 32 16`` adds one row per size: the defaults with ``manager_kwargs={"batch_size": size}`` (fewer
+transitions to relabel per manager update); ``--manager-train-freqs 2 4`` one row per N: the manager trained at every
+N-th round of the worker (``manager_kwargs={"train_freq": N}``).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import argparse
 import json
 import statistics
 import time
+from collections.abc import Callable
 from typing import Any
 
 
@@ -47,8 +48,11 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--buffer-steps", type=int, default=200, help="warm-up (learning_starts) before training")
-    parser.add_argument("--relabel-max-age", type=int, default=1000)
+    parser.add_argument("--settle", type=int, default=100, help="training steps after the warm-up, before timing")
     parser.add_argument("--manager-batch-sizes", type=int, nargs="*", default=[], help="extra rows: the defaults with these")
+    parser.add_argument(
+        "--manager-train-freqs", type=int, nargs="*", default=[], help="extra rows: the manager trained every N rounds"
+    )
     args = parser.parse_args()
 
     import torch as th
@@ -62,24 +66,30 @@ def main() -> None:
     def common() -> dict:  # a fresh dict each time: SB3 adds its own keys to policy_kwargs in place
         return {"learning_starts": args.buffer_steps, "seed": 0, "policy_kwargs": {"net_arch": list(args.net_arch)}}
 
-    table1 = {"manager_gradient_steps": -1, "manager_learning_rate": 1e-4}
-    makers = {
+    table1 = {"gradient_steps": -1, "learning_rate": 1e-4}  # the seed paper's Table 1 manager schedule
+    makers: dict[str, Callable[[], Any]] = {
         "sac": lambda: SAC("MlpPolicy", args.env, **common()),
-        "hsac-table1-schedule": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), **table1),
+        "hsac-table1-schedule": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), manager_kwargs=table1),
         "hsac": lambda: HierarchicalSAC("MlpPolicy", args.env, **common()),
-        "hsac-relabel-cache": lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), relabel_max_age=args.relabel_max_age),
     }
+
+    def with_manager_batch(size: int) -> Callable[[], Any]:
+        return lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), manager_kwargs={"batch_size": size})
+
+    def with_manager_train_freq(freq: int) -> Callable[[], Any]:
+        return lambda: HierarchicalSAC("MlpPolicy", args.env, **common(), manager_kwargs={"train_freq": freq})
+
     for size in args.manager_batch_sizes:
-        makers[f"hsac-manager-batch-{size}"] = lambda size=size: HierarchicalSAC(
-            "MlpPolicy", args.env, **common(), manager_batch_size=size
-        )
-    settle = 100 if args.buffer_steps == 200 else args.relabel_max_age + 300  # 100: the original 300-step run
+        makers[f"hsac-manager-batch-{size}"] = with_manager_batch(size)
+    for freq in args.manager_train_freqs:
+        makers[f"hsac-manager-every-{freq}"] = with_manager_train_freq(freq)
     result = {}
     manager_batch_sizes = {}  # what each row's model really used (the test checks the per-size rows)
     for name, make in makers.items():
         model = make()
-        result[name] = statistics.median(cpu_ms_per_step(model, args.buffer_steps + settle, args.steps, args.repeats))
-        manager_batch_sizes[name] = getattr(model, "manager_batch_size", None)
+        result[name] = statistics.median(cpu_ms_per_step(model, args.buffer_steps + args.settle, args.steps, args.repeats))
+        manager_config = getattr(model, "manager_config", None)  # HierarchicalSAC's checked manager options
+        manager_batch_sizes[name] = None if manager_config is None else manager_config.batch_size
     base = result["sac"]
     per_step = {k: round(v, 2) for k, v in result.items()}
     setting = {"env": args.env, "net_arch": args.net_arch, "buffer_steps": args.buffer_steps}
@@ -87,7 +97,7 @@ def main() -> None:
         json.dumps(
             {
                 **setting,
-                "relabel_max_age": args.relabel_max_age,
+                "settle": args.settle,
                 "ms_cpu_per_step": per_step,
                 "manager_batch_size": manager_batch_sizes,
             }

@@ -14,7 +14,7 @@ For each seeded deterministic evaluation episode (both levels' means, as ``predi
 
 Output: one JSON object per episode on stdout and, with ``--out``, all of them in a JSON file::
 
-    OMP_NUM_THREADS=1 python benchmarks/maze_probe.py results/maze/pointmaze_medium_dense/runs/hsac_0.zip \\
+    OMP_NUM_THREADS=1 python benchmarks/maze_probe.py runs/maze/pointmaze_medium_dense/hsac_0.zip \\
         --env sb3_hier/PointMaze_MediumDense-v3 --env-kwargs '{"continuing_task": true}' --seeds 10003 10002 \\
         --out results/maze/pointmaze_medium_dense/probe_hsac_0.json
 """
@@ -41,9 +41,18 @@ def _min_q(policy: Any, flat: th.Tensor, scaled_goals: th.Tensor) -> np.ndarray:
 
 
 def _restore(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray) -> dict[str, np.ndarray]:
+    """Put the ball back at ``qpos``, ``qvel`` and return the maze's observation there (gymnasium-robotics' PointMaze:
+    observation = qpos ⊕ qvel, achieved_goal = the ball's xy, desired_goal = the env's goal)."""
     base = env.unwrapped
     base.point_env.set_state(qpos, qvel)  # type: ignore[attr-defined]
-    return base._get_obs(base.point_env._get_obs()[0])  # type: ignore[attr-defined]
+    data = base.point_env.data  # type: ignore[attr-defined]
+    point = np.concatenate([data.qpos, data.qvel]).ravel()
+    return {"observation": point.copy(), "achieved_goal": point[:2].copy(), "desired_goal": base.goal.copy()}  # type: ignore[attr-defined]
+
+
+def _manager_mean(policy: Any, flat: th.Tensor) -> th.Tensor:
+    """The deterministic manager's sub-goal in its [-1, 1] units (the mean of its tanh-Gaussian)."""
+    return policy.manager.actor(flat, deterministic=True)
 
 
 def _worker_rollout(policy: Any, env: gym.Env, obs: dict[str, np.ndarray], goal: np.ndarray, c: int) -> np.ndarray:
@@ -64,6 +73,7 @@ def _worker_rollout(policy: Any, env: gym.Env, obs: dict[str, np.ndarray], goal:
 def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: int = 41) -> dict[str, Any]:
     policy = model.policy
     c = policy.manager_period
+    goal_range = policy.goal_range_t.cpu().numpy()  # half-widths of the goal box: the manager's [-1, 1] scaled
     axis = np.linspace(-1.0, 1.0, grid_points, dtype=np.float32)
     grid = th.as_tensor(np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2))
     obs, _ = env.reset(seed=seed)
@@ -73,11 +83,11 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
         if t % c == 0:
             flat = th.as_tensor(policy.flat_observation.flatten(obs)[None], dtype=th.float32)
             with th.no_grad():
-                mean = policy.manager._predict(flat, deterministic=True)
+                mean = _manager_mean(policy, flat)
                 q_grid = _min_q(policy, flat, grid)
                 q_mean = float(_min_q(policy, flat, mean)[0])
             to_goal = obs["desired_goal"] - obs["achieved_goal"]
-            best = grid[int(q_grid.argmax())].numpy() * policy.goal_range
+            best = grid[int(q_grid.argmax())].numpy() * goal_range
             cos_to_goal = float(best @ to_goal / (np.linalg.norm(best) * np.linalg.norm(to_goal) + 1e-8))
             decisions.append({
                 "t": t,
@@ -85,7 +95,7 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
                 "q_at_mean": round(q_mean, 2),
                 "q_grid_max": round(float(q_grid.max()), 2),
                 "q_grid_spread": round(float(q_grid.max() - q_grid.min()), 2),
-                "mean_subgoal": (mean.numpy()[0] * policy.goal_range).round(2).tolist(),
+                "mean_subgoal": (mean.numpy()[0] * goal_range).round(2).tolist(),
                 "argmax_subgoal": best.round(2).tolist(),
                 # cosine of the critic's preferred sub-goal with the straight line to the goal (walls may make < 0 right)
                 "argmax_cos_to_goal": round(cos_to_goal, 2),
@@ -117,7 +127,7 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
     end_obs = _restore(env, qpos, qvel)
     with th.no_grad():
         end_flat = th.as_tensor(policy.flat_observation.flatten(end_obs)[None], dtype=th.float32)
-        end_goal = (policy.manager._predict(end_flat, deterministic=True).numpy()[0] * policy.goal_range).astype(np.float32)
+        end_goal = (_manager_mean(policy, end_flat).numpy()[0] * goal_range).astype(np.float32)
     end_move = _worker_rollout(policy, env, end_obs, end_goal, c)
     end["rest_steps"] = rest_steps
     end["mean_subgoal"] = end_goal.round(2).tolist()
@@ -129,14 +139,14 @@ def probe_episode(model: HierarchicalSAC, env: gym.Env, seed: int, grid_points: 
         for _ in range(c):
             obs = env.step(np.array(direction, dtype=np.float32))[0]
         full_force.append({"action": list(direction), "moved": (obs["achieved_goal"] - start_pos).round(3).tolist()})
-    return {"seed": seed, "success": success, "steps": t + 1, "goal_range": policy.goal_range.round(3).tolist(),
+    return {"seed": seed, "success": success, "steps": t + 1, "goal_range": goal_range.round(3).tolist(),
             "manager_period": c, "decisions": decisions, "end": end, "worker_at_end": worker,
             "full_force_at_end": full_force}  # fmt: skip
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("model", help="HierarchicalSAC zip trained on a gymnasium-robotics PointMaze")
+    parser.add_argument("model", help="HierarchicalSAC zip trained on a gymnasium-robotics PointMaze (maze.py's checkpoint)")
     parser.add_argument("--env", default="sb3_hier/PointMaze_MediumDense-v3")
     parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON kwargs of gym.make")
     parser.add_argument("--seeds", type=int, nargs="+", default=[10_000, 10_001, 10_002, 10_003])

@@ -1,18 +1,20 @@
 """CPU time per env step of this checkout's HierarchicalSAC against another checkout's, SB3 SAC measured beside them.
 
-The no-regression check of the hierarchy issue ("throughput per step within 5 % of today's"): each model is built in
-its own child process, started in the given source tree so that its ``sb3_hier`` is imported from there (``git
-worktree add /tmp/base <commit>`` makes one), learns past its warm-up, and then times ``--repeats`` × ``--steps``
-more steps with the CPU clock of that process. The rounds interleave the trees, so a change in the machine's load
-hits every row alike; the medians over all repeats are printed with their ratios::
+A no-regression check for changes to the algorithm (CPU time per step within a few % of a reference commit's):
+each model is built in its own child process, started in the given source tree so that its ``sb3_hier`` is imported
+from there (``git worktree add /tmp/base <commit>`` makes one), learns past its warm-up, and then times ``--repeats``
+× ``--steps`` more steps with the CPU clock of that process. The rounds interleave the trees, so a change in the
+machine's load hits every row alike; the medians over all repeats are printed with their ratios::
 
     git worktree add /tmp/sb3_hier_base 1f2405b
     OMP_NUM_THREADS=1 python benchmarks/per_step_regression.py --baseline-tree /tmp/sb3_hier_base \\
-        --variant 'current-table1=current:{"manager_gradient_steps":-1,"manager_learning_rate":1e-4}' \\
+        --variant 'current-table1=current:{"manager_kwargs":{"gradient_steps":-1,"learning_rate":1e-4}}' \\
         --variant 'baseline-defaults=baseline:{}'
 
 A variant is ``NAME=TREE:{json}`` with TREE ``current`` or ``baseline``; ``sac`` (SB3's SAC, same networks, from the
-current tree's environment) is always measured too.
+current tree's environment) is always measured too. The JSON goes to that tree's ``HierarchicalSAC`` as it is, so it
+must be in that tree's constructor form: a tree from before ``manager_kwargs`` / ``worker_kwargs`` takes the flat
+names (``{"manager_gradient_steps": -1, "manager_learning_rate": 1e-4}``).
 """
 
 from __future__ import annotations

@@ -36,7 +36,8 @@ def evaluate(model: HierarchicalSAC, env: gym.Env, oracle: bool, episodes: int, 
     goal_range = model.policy.goal_range_t.detach().cpu().numpy()
     dims = np.asarray(model.goal_dims)
     # the training's rollout/subgoal_remaining rule: goals no larger than the sub-goal tolerance say nothing
-    tolerance = default_subgoal_tolerance(goal_range)
+    configured = model.worker_config.subgoal_tolerance
+    tolerance = default_subgoal_tolerance(goal_range) if configured is None else configured
     successes, remaining = 0, []
     for episode in range(episodes):
         obs, _ = env.reset(seed=seed + episode)

@@ -10,7 +10,9 @@ and training seconds to the threshold, steps/s, and every evaluation.
 
 An entry of ``--algos`` is an algorithm (its zoo settings as they are) or, as maze.py's variants, ``NAME=ALGO:JSON``:
 the zoo settings of ALGO with the JSON's constructor kwargs on top, reported as NAME, e.g.
-``'hsac-hiro=hsac:{"manager_gradient_steps": -1}'`` (HIRO's manager schedule). With
+``'hsac-hiro=hsac:{"manager_kwargs": {"gradient_steps": -1}}'`` (HIRO's manager schedule). As with ``sb3-hier train
+--hparam manager_kwargs.gradient_steps=-1``, a ``manager_kwargs`` / ``worker_kwargs`` dict sets those options of the
+zoo entry's dict and keeps its others; any other key replaces the zoo value. With
 ``"overlap_updates_with_env": true`` the training env is a one-env ``SubprocVecEnv`` (the overlap needs the env in its
 own process; start Python with ``GOMP_SPINCOUNT=20000`` then, see the README's speed section).
 
@@ -44,6 +46,21 @@ def parse_algo(text: str) -> tuple[str, str, dict[str, Any]]:
     return parse_variant(text)
 
 
+def zoo_settings(algo: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    """The zoo Reach entry of ``algo`` with ``overrides`` on top, as ``sb3-hier train --hparam`` applies them: the
+    options in a ``manager_kwargs`` / ``worker_kwargs`` dict go into the entry's dict of that name one by one."""
+    from sb3_hier.experiments import config as cfg
+
+    dotted: dict[str, Any] = {}
+    for key, value in overrides.items():
+        if key in cfg.LEVEL_OPTIONS and isinstance(value, dict):
+            dotted |= {f"{key}.{option}": v for option, v in value.items()}
+        else:
+            dotted[key] = value
+    cfg.check_keys(algo, dotted, source=f"--algos {algo} overrides")
+    return cfg.merge_overrides(cfg.load_config(algo, ENV), dotted)
+
+
 def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) -> Any:
     """The model with ``zoo_configs/``' Reach settings of ``algo`` (SB3 SAC's for sbx), ``overrides`` on top."""
     import gymnasium as gym
@@ -51,8 +68,7 @@ def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) ->
     from sb3_hier.experiments import config as cfg
 
     zoo_algo = "sac" if algo == "sbx" else algo
-    model_kwargs, run = cfg.resolve(zoo_algo, cfg.load_config(zoo_algo, ENV), action_dim=4)
-    model_kwargs |= overrides or {}
+    model_kwargs, run = cfg.resolve(zoo_algo, zoo_settings(zoo_algo, overrides or {}), action_dim=4)
     if model_kwargs.get("overlap_updates_with_env"):
         # the overlap runs the updates while the env computes in its own process: it needs a SubprocVecEnv
         from stable_baselines3.common.vec_env import SubprocVecEnv
@@ -67,6 +83,16 @@ def make_model(algo: str, seed: int, overrides: dict[str, Any] | None = None) ->
 
         return SbxSAC(run["policy"], env, seed=seed, **model_kwargs), run["env_kwargs"]
     return cfg.check_algo(algo)(run["policy"], env, seed=seed, **model_kwargs), run["env_kwargs"]
+
+
+def ran_with(model: Any, key: str, given: Any) -> Any:
+    """The value of constructor argument ``key`` that ``model`` runs with. For ``manager_kwargs`` / ``worker_kwargs``
+    the given keys are read from the level's checked options (``model.manager_config`` / ``model.worker_config``),
+    so a key the model ignored or replaced shows its real value; other arguments are the model's attribute."""
+    config = getattr(model, key.removesuffix("_kwargs") + "_config", None) if key.endswith("_kwargs") else None
+    if isinstance(given, dict) and config is not None:
+        return {k: getattr(config, k, None) for k in given}
+    return getattr(model, key, None)
 
 
 def run_one(entry: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
@@ -102,7 +128,7 @@ def run_one(entry: str, seed: int, args: argparse.Namespace) -> dict[str, Any]:
         "seed": seed,
         "train_env": train_env,
         # what the model ran with, read back from it: an override it did not take would show here
-        "overrides": {k: getattr(model, k, None) for k in overrides},
+        "overrides": {k: ran_with(model, k, v) for k, v in overrides.items()},
         "steps_to_threshold": None if reached is None else reached["timesteps"],
         "train_s_to_threshold": None if reached is None else reached["train_s"],
         "steps_per_s": round(model.num_timesteps / train_s, 1),

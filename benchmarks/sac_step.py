@@ -1,29 +1,30 @@
-"""One SAC gradient step and one relabel scoring pass, in isolation: SB3 vs the autograd reference vs the closed form,
-and optionally ``torch.compile`` of the whole step.
+"""One SAC gradient step and one relabel scoring pass, in isolation: SB3's step vs the project's, and optionally
+``torch.compile`` of the whole step.
 
 Times per gradient step (critic, actor, α and target update), on one fixed batch and the same networks (256×256 by
 default):
 
 * ``SB3 SAC.train``: SB3's own step (``SAC.train(gradient_steps=--steps)``, which also samples its buffer);
-* ``sac_update (autograd)``: :func:`sb3_hier.common.updates.sac_update`, the autograd reference (SB3's math);
-* ``fused_sac_update``: the closed-form step HierarchicalSAC uses by default;
-* with ``--compile``: ``torch.compile(f, mode=MODE)`` of a function ``f`` doing one whole ``sac_update`` (and one whole
-  ``fused_sac_update``; ``--compile-updates`` picks), for each mode given (default: ``default`` and
-  ``max-autotune-no-cudagraphs``). Compilation and warm-up are not timed; a variant whose compilation fails (no C
-  compiler, an unsupported op, …) prints the reason in its row and the others go on. (A compiled graph may draw its
-  random numbers with inductor's own generator: the same algorithm, possibly other draws than eager mode's.)
-* the relabel log-likelihood of ``--relabel-rows`` rows: SB3's distribution objects vs ``fused_log_likelihood``.
+* ``sac_update``: :func:`sb3_hier.common.updates.sac_update`, the step both levels of HierarchicalSAC take (SB3's
+  math, autograd);
+* with ``--compile``: ``sac_update`` with the actor, critic and target critic each compiled by ``torch.compile(mode=
+  MODE)``, for each mode given (default: ``default`` and ``max-autotune-no-cudagraphs``). Compilation and warm-up are
+  not timed; a variant whose compilation fails (no C compiler, an unsupported op, …) prints the reason in its row and
+  the others go on. (A compiled graph may draw its random numbers with inductor's own generator: the same algorithm,
+  possibly other draws than eager mode's.)
+* the relabel log-likelihood of ``--relabel-rows`` rows: SB3's distribution objects vs
+  :func:`sb3_hier.common.log_likelihood.squashed_gaussian_log_prob`, the closed form the off-policy correction uses.
 
 The networks are an SB3 ``SACPolicy`` on ``--obs-dim``/``--act-dim`` Box spaces, or on the spaces of ``--env``;
 ``--policies hsac-worker`` times the worker of a ``HierarchicalSAC`` on ``--env`` (its input: observation and
 sub-goal), with SB3's ``SAC.train`` on the same spaces as the baseline. Every optimizer is torch's fused Adam, so the
-comparison isolates how the gradients are computed. Medians of ``--repeats`` blocks of ``--steps`` steps, all in one
-process. ``--clock cpu`` times this process's CPU time (``time.process_time``, which adds up all threads: use it with
-``--threads 1``); ``--clock wall`` (default) the wall time::
+comparison isolates the step itself from the optimizer kernel. Medians of ``--repeats`` blocks of ``--steps`` steps,
+all in one process. ``--clock cpu`` times this process's CPU time (``time.process_time``, which adds up all threads:
+use it with ``--threads 1``); ``--clock wall`` (default) the wall time::
 
     python benchmarks/sac_step.py --threads 2                      # Pendulum-size worker (obs 3 + goal 3, 1 action)
     python benchmarks/sac_step.py --threads 2 --obs-dim 48 --act-dim 8   # Panda Lift worker (42 + 3 goal dims, 8 torques)
-    # point mass, flat SAC and the HSAC worker, one thread, CPU clock, with torch.compile (docs/benchmarks.md §1d)
+    # point mass, flat SAC and the HSAC worker, one thread, CPU clock, with torch.compile (docs/benchmarks.md)
     OMP_NUM_THREADS=1 python benchmarks/sac_step.py --threads 1 --clock cpu --env sb3_hier/PointMass-v0 \\
         --policies sac hsac-worker --compile --steps 50 --repeats 5
 """
@@ -47,13 +48,12 @@ from stable_baselines3.sac.policies import SACPolicy
 
 import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
-from sb3_hier.common.fused_sac import fused_log_likelihood, fused_sac_update
+from sb3_hier.common.log_likelihood import squashed_gaussian_log_prob
 from sb3_hier.common.updates import EntropyCoefficient, TransitionBatch, sac_update
 
 #: the modes ``--compile`` accepts, and the ones it times when given none
 COMPILE_MODES = ["default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"]
 DEFAULT_COMPILE_MODES = ["default", "max-autotune-no-cudagraphs"]
-UPDATES: dict[str, Callable[..., dict[str, th.Tensor]]] = {"sac_update": sac_update, "fused_sac_update": fused_sac_update}
 GAMMA, TAU = 0.99, 0.005
 
 
@@ -129,32 +129,20 @@ def _setup(name: str, args: argparse.Namespace) -> tuple[str, SAC, SACPolicy, En
     return title, sb3, sb3.policy, alpha
 
 
-@th.compiler.disable
-def _graph_break() -> None:
-    """``sac_update``'s ``poll``, called after its TD target and after its critic step: a graph break there.
+def _compiled_update(policy: SACPolicy, alpha: EntropyCoefficient, batch: Any, mode: str) -> Callable[[], Any]:
+    """``sac_update`` on ``batch`` with the policy's networks (actor, critic, target critic) each compiled by
+    ``torch.compile`` (``nn.Module.compile``), compiled by the first call (here, untimed).
 
-    Compiled without it, the actor's forward pass and the critic loss end up in one graph, and one compiled graph has
-    one backward: ``critic_loss.backward()`` frees it, and ``actor_loss.backward()`` then fails with "Trying to
-    backward through the graph a second time" (the GAN case of pytorch/pytorch#91542).
-    """
-
-
-def _compiled_update(name: str, policy: SACPolicy, alpha: EntropyCoefficient, batch: Any, mode: str) -> Callable[[], Any]:
-    """``torch.compile`` of one whole ``name`` step on ``batch``, compiled by its first call (here, untimed).
-
-    ``sac_update`` is split into graphs at its two ``poll`` points (:func:`_graph_break`); ``fused_sac_update``, which
-    polls after every layer, is compiled without a ``poll``.
+    Each network, not the whole step: one compiled graph holding the critic loss and the actor's forward pass has one
+    backward, which the critic's ``backward()`` frees before the actor's ("Trying to backward through the graph a
+    second time", the GAN case of pytorch/pytorch#91542).
     """
     th.compiler.reset()  # each variant compiles from scratch
-    update = UPDATES[name]
-    poll = _graph_break if update is sac_update else None
-
-    def one_update() -> dict[str, th.Tensor]:
-        return update(policy, alpha, batch, GAMMA, TAU, poll=poll)
-
-    compiled = th.compile(one_update, mode=mode)
-    compiled()
-    return compiled
+    for network in (policy.actor, policy.critic, policy.critic_target):
+        network.compile(mode=mode)
+    update = functools.partial(sac_update, policy, alpha, batch, GAMMA, TAU)
+    update()
+    return update
 
 
 def _failure(e: BaseException) -> str:
@@ -179,17 +167,14 @@ def measure(name: str, args: argparse.Namespace) -> None:
     rows: dict[str, float | str] = {
         "SB3 SAC.train": timed(lambda n: sb3.train(gradient_steps=n, batch_size=args.batch_size)),
     }
-    for update_name, update in UPDATES.items():
-        p, a = copies()
-        label = "sac_update (autograd)" if update is sac_update else update_name
-        rows[label] = timed(_repeat(functools.partial(update, p, a, batch, GAMMA, TAU)))
-    for update_name in args.compile_updates if args.compile is not None else []:
-        for mode in args.compile or DEFAULT_COMPILE_MODES:
-            label = f"torch.compile({update_name}, mode={mode})"
-            try:
-                rows[label] = timed(_repeat(_compiled_update(update_name, *copies(), batch, mode)))
-            except Exception as e:  # a compiler error is a result of this benchmark, not a crash
-                rows[label] = _failure(e)
+    p, a = copies()
+    rows["sac_update"] = timed(_repeat(functools.partial(sac_update, p, a, batch, GAMMA, TAU)))
+    for mode in (args.compile or DEFAULT_COMPILE_MODES) if args.compile is not None else []:
+        label = f"sac_update, torch.compile(networks, mode={mode})"
+        try:
+            rows[label] = timed(_repeat(_compiled_update(*copies(), batch, mode)))
+        except Exception as e:  # a compiler error is a result of this benchmark, not a crash
+            rows[label] = _failure(e)
 
     n = args.relabel_rows
     obs_dim, act_dim = policy.observation_space.shape[0], policy.action_space.shape[0]  # type: ignore[index]
@@ -204,8 +189,8 @@ def measure(name: str, args: argparse.Namespace) -> None:
     relabel_passes = max(5, args.steps // 10)
     relabel = {
         f"relabel log-likelihood, SB3 ({n} rows)": timed(_repeat(sb3_log_likelihood), relabel_passes),
-        f"relabel log-likelihood, fused ({n} rows)": timed(
-            _repeat(lambda: fused_log_likelihood(policy, obs, actions)), relabel_passes
+        f"relabel log-likelihood, closed form ({n} rows)": timed(
+            _repeat(lambda: squashed_gaussian_log_prob(policy.actor, obs, actions)), relabel_passes
         ),
     }
 
@@ -249,7 +234,6 @@ def main() -> None:
         default=None,
         help=f"torch.compile modes (none given: {DEFAULT_COMPILE_MODES})",
     )
-    parser.add_argument("--compile-updates", nargs="+", choices=list(UPDATES), default=list(UPDATES))
     args = parser.parse_args()
     if "hsac-worker" in args.policies and args.env is None:
         parser.error("--policies hsac-worker needs --env (the HierarchicalSAC's env, e.g. sb3_hier/PointMass-v0)")

@@ -6,7 +6,7 @@ sbx, compiles its jitted update). Prints a table of medians over the repeats and
 writes JSON with ``--out``. ``sbx`` (the JAX port of SB3, ``pip install -e ".[bench]"``) is timed when installed.
 
     python benchmarks/throughput.py                       # point-mass env, 256x256, 3 repeats
-    python benchmarks/throughput.py --env Pendulum-v1 --steps 1000 --repeats 5 --out docs/results/throughput.json
+    python benchmarks/throughput.py --env Pendulum-v1 --steps 1000 --repeats 5 --out runs/throughput/pendulum.json
     python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --env-kwarg controller=OSC_POSE --algos sac hsac sbx
     python benchmarks/throughput.py --env sb3_hier/PandaLift-v0 --algos sbx hsac hsac-overlap
 
@@ -17,13 +17,16 @@ a ``DummyVecEnv``, their fastest, unless ``--subproc`` moves them there too.
 from __future__ import annotations
 
 import argparse
+import cProfile
 import importlib.util
 import json
 import os
 import platform
+import pstats
 import statistics
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -35,13 +38,13 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 import sb3_hier  # noqa: F401  (registers env ids)
 from sb3_hier import HierarchicalSAC
+from sb3_hier.common.relabel import relabel_goals
+from sb3_hier.common.updates import sac_update
 from sb3_hier.experiments.config import parse_key_values
 
-#: hsac: the defaults (autograd SAC step); hsac-closed-form: fused_updates="auto" (the closed-form step, HSAC's default
-#: when docs/benchmarks.md §1c was measured, where it is called `hsac` and this one `hsac-autograd`); hsac-overlap:
-#: overlap_updates_with_env=True with the closed-form step (polls the env after every layer); hsac-unfused: torch's
-#: for-loop Adam (HSAC before the fused-Adam fix)
-ALGOS = ["sac", "hsac", "hsac-closed-form", "hsac-overlap", "hsac-unfused", "sbx"]
+#: hsac: the defaults; hsac-overlap: overlap_updates_with_env=True (the updates run while the env process steps);
+#: hsac-unfused: torch's for-loop Adam instead of its fused kernel (policy_kwargs fused_optimizers=False)
+ALGOS = ["sac", "hsac", "hsac-overlap", "hsac-unfused", "sbx"]
 
 
 def _goal_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -83,87 +86,62 @@ def make_model(algo: str, env_id: str, args: argparse.Namespace, seed: int):
         return SbxSAC("MlpPolicy", env, ent_coef=0.2, **common)
     goal_kwargs = _goal_kwargs(env_id, args.env_kwargs)
     common["policy_kwargs"] = {**common["policy_kwargs"], "fused_optimizers": algo != "hsac-unfused"}
-    return HierarchicalSAC(
-        "MlpPolicy",
-        env,
-        overlap_updates_with_env=algo == "hsac-overlap",
-        fused_updates="auto" if algo in ("hsac-closed-form", "hsac-overlap") else False,
-        **goal_kwargs,
-        **common,
-    )
+    return HierarchicalSAC("MlpPolicy", env, overlap_updates_with_env=algo == "hsac-overlap", **goal_kwargs, **common)
 
 
-class PhaseTimer:
-    """Accumulates time per named phase by wrapping methods of live objects (profiling without a profiler)."""
+def profile_learn(model: Any, steps: int, timer: Callable[[], float]) -> dict[str, float]:
+    """Milliseconds per env step in each phase of one more ``learn(steps)``, measured with :mod:`cProfile`.
 
-    clock = time.perf_counter
+    The phases are public callables, found in the profile by their code: the vec env's ``step_async`` + ``step_wait``
+    (with ``overlap_updates_with_env``, what is left of the env step after the updates hid part of it), the replay
+    buffer's ``sample``, SB3 ``SAC.train`` (flat SAC), and for HierarchicalSAC the SAC step both levels take
+    (:func:`sb3_hier.common.updates.sac_update`) and the off-policy correction
+    (:func:`sb3_hier.common.relabel.relabel_goals`). Deterministic profiling adds its own cost to every Python call,
+    so the profiled run is slower than the timed one: compare phases with each other and with ``total`` (the profiled
+    run's own time per step), not with the steps/s figure.
 
-    def __init__(self) -> None:
-        self.seconds: dict[str, float] = {}
-
-    def wrap(self, obj: Any, method: str, phase: str) -> None:
-        original = getattr(obj, method)
-
-        def timed(*a: Any, **kw: Any) -> Any:
-            t0 = PhaseTimer.clock()
-            try:
-                return original(*a, **kw)
-            finally:
-                self.seconds[phase] = self.seconds.get(phase, 0.0) + PhaseTimer.clock() - t0
-
-        setattr(obj, method, timed)
-
-
-def instrument(model: Any) -> PhaseTimer:
-    """Time the hot paths of one learn() call: env step, action selection, updates, relabeling, buffers."""
-    import sb3_hier.common.hierarchy as hierarchy
-
-    timer = PhaseTimer()
+    :param model: a model already past ``learning_starts``.
+    :param steps: env steps to profile.
+    :param timer: the profiler's clock (``time.perf_counter`` or ``time.process_time``).
+    """
     env = model.get_env()
-    # step_async + step_wait rather than step: with overlap_updates_with_env the updates run between the two, and
-    # what is left in step_wait is the env time the updates did not hide
-    timer.wrap(env, "step_async", "env step")
-    timer.wrap(env, "step_wait", "env step")
-    timer.wrap(model, "_sample_action", "action selection")
-    timer.wrap(model, "_store_transition", "store transition")
-    timer.wrap(model.replay_buffer, "sample", "buffer sample")
-    if not isinstance(model, SAC | HierarchicalSAC):
-        return timer  # sbx: its update is one jitted call inside train(); only env and buffers are comparable
+    phases: dict[str, list[Callable[..., Any]]] = {
+        "env step": [type(env).step_async, type(env).step_wait],
+        "buffer sample": [type(model.replay_buffer).sample],
+    }
     if isinstance(model, HierarchicalSAC):
-        timer.wrap(model, "_worker_gradient_step", "worker update")
-        timer.wrap(model, "_manager_gradient_step", "manager update (incl. relabel)")
-        timer.wrap(model.manager_buffer, "sample", "buffer sample")
-        original = hierarchy.relabel_goals
+        phases["SAC updates (both levels)"] = [sac_update]
+        phases["relabeling"] = [relabel_goals]
+    elif isinstance(model, SAC):
+        phases["SAC updates"] = [SAC.train]
+    profiler = cProfile.Profile(timer)
+    start = timer()
+    profiler.enable()
+    model.learn(steps, reset_num_timesteps=False)
+    profiler.disable()
+    total = timer() - start
+    # (file, line, name) -> (calls, primitive calls, own time, cumulative time, callers), as pstats itself reads it
+    stats = pstats.Stats(profiler).stats  # type: ignore[attr-defined]
 
-        def relabel(*a: Any, **kw: Any) -> Any:
-            t0 = PhaseTimer.clock()
-            try:
-                return original(*a, **kw)
-            finally:
-                timer.seconds["relabeling"] = timer.seconds.get("relabeling", 0.0) + PhaseTimer.clock() - t0
+    def cumulative(fn: Callable[..., Any]) -> float:
+        code = fn.__code__
+        return stats.get((code.co_filename, code.co_firstlineno, code.co_name), (0, 0, 0.0, 0.0))[3]
 
-        hierarchy.relabel_goals = relabel  # type: ignore[assignment]
-    else:
-        timer.wrap(model, "train", "worker update")
-    return timer
+    out = {name: 1000 * sum(cumulative(fn) for fn in fns) / steps for name, fns in phases.items()}
+    out["total"] = 1000 * total / steps
+    return out
 
 
 def time_learn(algo: str, env_id: str, args: argparse.Namespace, seed: int) -> tuple[float, dict[str, float]]:
+    """Env steps/s of ``learn(args.steps)`` after the warm-up, and (``--profile``) the phases of a further profiled run."""
     model = make_model(algo, env_id, args, seed)
     model.learn(args.learning_starts + args.warmup)  # buffers past learning_starts, first updates done
-    timer = instrument(model) if args.profile else None
     clock = time.process_time if args.clock == "cpu" else time.perf_counter
     start = clock()
     model.learn(args.steps, reset_num_timesteps=False)
     elapsed = clock() - start
+    phases = profile_learn(model, args.steps, clock) if args.profile else {}
     model.get_env().close()
-    phases = {k: 1000 * v / args.steps for k, v in timer.seconds.items()} if timer else {}
-    if timer:
-        import sb3_hier.common.hierarchy as hierarchy
-        from sb3_hier.common.relabel import relabel_goals
-
-        hierarchy.relabel_goals = relabel_goals  # undo the instrumentation
-        phases["total"] = 1000 * elapsed / args.steps
     return args.steps / elapsed, phases
 
 
@@ -195,7 +173,9 @@ def main() -> None:
         help="wall: real time (needs a quiet machine); cpu: this process's CPU time, robust when other jobs share the "
         "cores (meaningful with --threads 1 and an in-process env)",
     )
-    parser.add_argument("--profile", action="store_true", help="also print ms per step spent in each phase")
+    parser.add_argument(
+        "--profile", action="store_true", help="after each timed run, profile one more and print ms per step by phase"
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args()
     args.env_kwargs = parse_key_values(args.env_kwarg, "--env-kwarg")
@@ -214,9 +194,6 @@ def main() -> None:
             "each parallel region (see docs/benchmarks.md); GOMP_SPINCOUNT=20000 before starting Python avoids it",
             flush=True,
         )
-    if args.clock == "cpu":
-        PhaseTimer.clock = time.process_time  # type: ignore[assignment]
-
     results: dict[str, list[float]] = {algo: [] for algo in args.algos}
     profiles: dict[str, list[dict[str, float]]] = {algo: [] for algo in args.algos}
     for repeat in range(args.repeats):
@@ -225,22 +202,22 @@ def main() -> None:
             sps, phases = time_learn(algo, args.env, args, seed=repeat)
             results[algo].append(sps)
             profiles[algo].append(phases)
-            print(f"repeat {repeat}  {algo:5s} {sps:7.1f} steps/s", flush=True)
+            print(f"repeat {repeat}  {algo:12s} {sps:7.1f} steps/s", flush=True)
 
     medians = {algo: statistics.median(v) for algo, v in results.items()}
     threads = th.get_num_threads()
     print(f"\nenv={args.env} net={args.net_arch} batch={args.batch_size} torch_threads={threads} clock={args.clock}")
-    print(f"{'algo':6s} {'median steps/s':>15s} {'ms/step':>8s}  repeats")
+    print(f"{'algo':12s} {'median steps/s':>15s} {'ms/step':>8s}  repeats")
     for algo, v in results.items():
-        print(f"{algo:6s} {medians[algo]:15.1f} {1000 / medians[algo]:8.2f}  {', '.join(f'{x:.1f}' for x in v)}")
+        print(f"{algo:12s} {medians[algo]:15.1f} {1000 / medians[algo]:8.2f}  {', '.join(f'{x:.1f}' for x in v)}")
     profile_medians: dict[str, dict[str, float]] = {}
     if args.profile:
-        print("\nms per env step by phase (median over repeats; phases nest: relabeling is inside manager update)")
+        print("\nms per env step by phase, profiled run (median over repeats; see profile_learn)")
         for algo, runs in profiles.items():
             keys = list(runs[0])
             profile_medians[algo] = {k: statistics.median(r.get(k, 0.0) for r in runs) for k in keys}
             print(f"  {algo}: " + ", ".join(f"{k} {v:.2f}" for k, v in profile_medians[algo].items()))
-    for fast in ("hsac", "hsac-closed-form", "hsac-overlap", "hsac-unfused"):
+    for fast in ("hsac", "hsac-overlap", "hsac-unfused"):
         for base in ("sac", "sbx"):
             if fast in medians and base in medians:
                 print(f"{fast} wall time per step = {medians[base] / medians[fast]:.2f} x {base}'s")

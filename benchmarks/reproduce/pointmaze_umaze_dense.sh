@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# gymnasium-robotics PointMaze_UMazeDense (continuing task), the library defaults against flat SAC, 64x64 networks,
+# 3 seeds x 30k steps, 20 deterministic episodes every 2.5k, two runs at a time.
+# Usage: bash benchmarks/reproduce/pointmaze_umaze_dense.sh    (RUN_ROOT=... for the checkpoints, default runs/)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+RUN_ROOT=${RUN_ROOT:-runs}
+# one torch thread per process; GOMP_SPINCOUNT keeps the idle OpenMP thread from spinning on the other core
+export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
+python benchmarks/maze.py --env sb3_hier/PointMaze_UMazeDense-v3 --env-kwargs '{"continuing_task": true}' \
+  --variants hsac sac --seeds 0 1 2 --timesteps 30000 --eval-freq 2500 --eval-episodes 20 --net-arch 64 64 --jobs 2 \
+  --out results/maze/pointmaze_umaze_dense --checkpoint-dir "$RUN_ROOT/maze/pointmaze_umaze_dense"

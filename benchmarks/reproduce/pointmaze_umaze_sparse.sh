@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Sparse gymnasium-robotics PointMaze_UMaze (reward 1 at the goal, the sb3_hier id ends the episode there; random
+# goal cell), the library defaults against flat SAC, 64x64 networks, 3 seeds x 30k steps, 20 deterministic episodes
+# every 2.5k, two runs at a time.
+# Usage: bash benchmarks/reproduce/pointmaze_umaze_sparse.sh    (RUN_ROOT=... for the checkpoints, default runs/)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+RUN_ROOT=${RUN_ROOT:-runs}
+# one torch thread per process; GOMP_SPINCOUNT keeps the idle OpenMP thread from spinning on the other core
+export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
+python benchmarks/maze.py --env sb3_hier/PointMaze_UMaze-v3 --variants hsac sac --seeds 0 1 2 --timesteps 30000 \
+  --eval-freq 2500 --eval-episodes 20 --net-arch 64 64 --jobs 2 \
+  --out results/maze/pointmaze_umaze_sparse --checkpoint-dir "$RUN_ROOT/maze/pointmaze_umaze_sparse"
