@@ -112,11 +112,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.evaluate import RESULT_COLUMNS, evaluate, format_rows, write_rows
 
     _threads(args)
+    if args.manager_ablation:
+        return _evaluate_manager_ablation(args)
     rows = evaluate(
         args.path,
         env=args.env,
         algo=args.algo,
-        episodes=args.episodes,
+        episodes=10 if args.episodes is None else args.episodes,
         forces=args.force,
         noise=args.noise,
         friction=args.friction,
@@ -128,6 +130,35 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if args.out:
         print(f"written {write_rows(rows, args.out, RESULT_COLUMNS)}")
     return 0
+
+
+# ---- `evaluate --manager-ablation` (sb3_hier.common.ablation) --------------------------------------------------------
+def _evaluate_manager_ablation(args: argparse.Namespace) -> int:
+    """``sb3-hier evaluate RUN --manager-ablation``: the table of modes, the verdict, and the CSV with ``--out``."""
+    from sb3_hier.common.ablation import format_ablation, hierarchy_verdict
+    from sb3_hier.experiments.evaluate import ABLATION_COLUMNS, ablation_out_path, evaluate_manager_ablation, write_rows
+
+    perturbations = {"--force": args.force != [0.0], "--noise": args.noise != 0.0, "--friction": args.friction is not None}
+    given = [flag for flag, on in perturbations.items() if on]
+    if given:
+        raise ConfigError(f"--manager-ablation evaluates the unperturbed env: drop {', '.join(given)}")
+    rows = evaluate_manager_ablation(
+        args.path,
+        env=args.env,
+        algo=args.algo,
+        episodes=50 if args.episodes is None else args.episodes,
+        deterministic=not args.stochastic,
+        seed=args.seed,
+        env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
+    )
+    print(format_ablation(rows))
+    print(hierarchy_verdict(rows).message)
+    if args.out:
+        print(f"written {write_rows(rows, ablation_out_path(args.out), ABLATION_COLUMNS)}")
+    return 0
+
+
+# ---- end of `evaluate --manager-ablation` ----------------------------------------------------------------------------
 
 
 @_requires("zoo")
@@ -220,14 +251,18 @@ def add_commands(sub: Any) -> None:
     e.add_argument("path", help="run folder or model zip")
     e.add_argument("--algo", default=None, help=f"needed for a zip outside a run folder: {', '.join(algos)}")
     e.add_argument("--env", default=None, help="env id (default: the run's)")
-    e.add_argument("--episodes", type=int, default=10)
+    e.add_argument("--episodes", type=int, default=None, help="episodes (default 10; 50 per mode with --manager-ablation)")
     e.add_argument("--force", type=float, nargs="+", default=[0.0], help="force magnitudes in N, e.g. 0 5 10 15")
     e.add_argument("--noise", type=float, default=0.0, help="sensor-noise std on every observation entry")
     e.add_argument("--friction", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"), help="friction scale range")
     e.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic ones")
     e.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
     e.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
-    e.add_argument("--out", default=None, help="write the rows (.csv or .json)")
+    e.add_argument("--out", default=None, help="write the rows (.csv or .json); with --manager-ablation a folder "
+                   "gets OUT/manager_ablation.csv")  # fmt: skip
+    e.add_argument("--manager-ablation", action="store_true",
+                   help="hsac/hddpg only: the same worker with the manager's, zero, random and frozen sub-goals, the "
+                   "sub-goal attainment of each, and whether the hierarchy is used")  # fmt: skip
     e.add_argument("--threads", type=int, default=1)
     e.set_defaults(func=cmd_evaluate)
 
@@ -302,7 +337,7 @@ def add_commands(sub: Any) -> None:
     k.add_argument("--threads", type=int, default=1)
     k.set_defaults(func=cmd_package)
 
-    from sb3_hier.tuning.cli import add_tune_parser  # issue 5: `sb3-hier tune`, see docs/tuning.md
+    from sb3_hier.tuning.cli import add_tune_parser  # `sb3-hier tune`, see docs/tuning.md
 
     add_tune_parser(sub)
 

@@ -150,4 +150,96 @@ def format_rows(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["RESULT_COLUMNS", "evaluate", "format_rows", "load_model", "run_info", "write_rows"]
+# ---- manager ablation: ``sb3-hier evaluate RUN --manager-ablation`` (sb3_hier.common.ablation) -----------------------
+
+#: columns of ``manager_ablation.csv``, one row per mode of :func:`sb3_hier.common.ablation.manager_ablation`
+ABLATION_COLUMNS = [
+    "mode",
+    "success_rate",
+    "mean_return",
+    "subgoal_attainment",
+    "subgoal_remaining",
+    "tolerance",
+    "episodes",
+    "deterministic",
+]
+
+#: the file ``--out`` gets inside a folder
+ABLATION_FILE = "manager_ablation.csv"
+
+
+def ablation_out_path(out: str | Path) -> Path:
+    """Where ``--manager-ablation --out OUT`` writes: ``OUT`` itself for a ``.csv``/``.json`` file, else ``OUT/``
+    :data:`ABLATION_FILE`.
+
+    :param out: the ``--out`` argument.
+    """
+    out = Path(out)
+    return out if out.suffix in (".csv", ".json") else out / ABLATION_FILE
+
+
+def evaluate_manager_ablation(
+    path: str | Path,
+    env: str | None = None,
+    algo: str | None = None,
+    episodes: int = 50,
+    deterministic: bool = True,
+    seed: int = 10_000,
+    env_kwargs: dict[str, Any] | None = None,
+    tolerance: float | None = None,
+    model: BaseAlgorithm | None = None,
+) -> list[dict[str, Any]]:
+    """:func:`~sb3_hier.common.ablation.manager_ablation` of a checkpoint on its run's env (and env kwargs).
+
+    :param path: run folder or model zip.
+    :param env: env id (default: the run's).
+    :param algo: algorithm (default: the run's).
+    :param episodes: episodes per mode (episode k: ``seed + k``, the same in every mode).
+    :param deterministic: deterministic actions (False: sample).
+    :param seed: seed of the first episode.
+    :param env_kwargs: env kwargs merged over the run's.
+    :param tolerance: sub-goal tolerance ε (default: the model's ``subgoal_tolerance()``).
+    :param model: an already loaded model (skips loading).
+    :return: one row per mode (keys include :data:`ABLATION_COLUMNS`).
+    :raises ConfigError: for a flat model (no manager), ``episodes < 1``, an unknown env id or algorithm.
+    """
+    from sb3_hier.common.ablation import manager_ablation
+    from sb3_hier.common.policies import HierarchicalPolicy
+
+    if episodes < 1:
+        raise cfg.ConfigError(f"--episodes {episodes}: must be >= 1")
+    if model is None:
+        model, info = load_model(path, algo)
+    else:
+        info = run_info(path)
+    if not isinstance(getattr(model, "policy", None), HierarchicalPolicy):
+        raise cfg.ConfigError(
+            f"--manager-ablation: {str(path)!r} holds a {type(model).__name__} model, which has no manager whose "
+            "sub-goals could be ablated; it needs a hierarchical run (hsac or hddpg)"
+        )
+    env_id = env or info["env"]
+    if env_id is None:
+        ids = ", ".join(cfg.registered_env_ids())
+        raise cfg.ConfigError(f"{str(path)!r} is not in a run folder: pass --env (one of {ids})")
+    cfg.check_env_id(env_id)
+    e = make_env(env_id, {**info["env_kwargs"], **(env_kwargs or {})})
+    try:
+        return manager_ablation(model, e, episodes, seed=seed, deterministic=deterministic, tolerance=tolerance)
+    finally:
+        e.close()
+
+
+# ---- end of the manager ablation -----------------------------------------------------------------------------------
+
+__all__ = [
+    "ABLATION_COLUMNS",
+    "ABLATION_FILE",
+    "RESULT_COLUMNS",
+    "ablation_out_path",
+    "evaluate",
+    "evaluate_manager_ablation",
+    "format_rows",
+    "load_model",
+    "run_info",
+    "write_rows",
+]
