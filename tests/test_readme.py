@@ -1,20 +1,27 @@
-"""The README's Python example runs as written (with a smaller budget), so it cannot rot."""
+"""The README's Python examples run as written, so they cannot rot: each ``python`` block is executed unchanged, with
+the budget it reads from ``SB3_HIER_EXAMPLE_STEPS`` made small."""
 
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parents[1] / "README.md"
+BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
 
 
-def test_readme_example_runs(tmp_path, monkeypatch):
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-    example = next(b for b in blocks if "HierarchicalSAC(" in b and ".learn(" in b)
-    assert len(example.strip().splitlines()) <= 16
+def test_the_readme_has_examples_and_the_training_ones_take_their_budget_from_the_env():
+    assert len(BLOCKS) >= 2
+    for block in BLOCKS:
+        if ".learn(" in block:
+            assert "SB3_HIER_EXAMPLE_STEPS" in block, "a training example must read its budget from SB3_HIER_EXAMPLE_STEPS"
+
+
+@pytest.mark.parametrize("index", range(len(BLOCKS)))
+def test_readme_example_runs_as_written(index, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code = example.replace("total_timesteps=5_000", "total_timesteps=300").replace("progress_bar=True", "progress_bar=False")
-    code = code.replace("verbose=1", "verbose=0, learning_starts=100, batch_size=32, policy_kwargs=dict(net_arch=[32, 32])")
-    exec(compile(code, "README.md", "exec"), {})
-    assert (tmp_path / "hsac_point.zip").exists()
+    monkeypatch.setenv("SB3_HIER_EXAMPLE_STEPS", "1100")  # just past the examples' learning_starts: both levels train
+    exec(compile(BLOCKS[index], f"README.md python block {index}", "exec"), {"__name__": "__readme__"})
 
 
 def test_ci_runs_the_two_commands_verbatim():
