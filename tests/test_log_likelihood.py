@@ -5,7 +5,7 @@ import pytest
 import torch as th
 from stable_baselines3 import SAC
 
-from sb3_hier.common.log_likelihood import _CHUNK, squashed_gaussian_log_prob
+from sb3_hier.common.log_likelihood import _CHUNK, plain_relu_layers, squashed_gaussian_log_prob
 
 
 def _sb3_log_prob(actor, obs, actions):
@@ -20,6 +20,8 @@ def test_equals_sb3_log_prob_including_actions_at_the_bounds(rows, activation):
         "MlpPolicy", gym.make("Pendulum-v1"), policy_kwargs={"net_arch": [32, 32], "activation_fn": activation}, seed=0
     )
     actor = model.policy.actor
+    # the written-out pass serves plain ReLU actors; others take SB3's distribution
+    assert (plain_relu_layers(actor) is not None) == (activation is th.nn.ReLU)
     g = th.Generator().manual_seed(0)
     obs = th.randn(rows, 3, generator=g)
     actions = th.rand(rows, 1, generator=g) * 2 - 1
