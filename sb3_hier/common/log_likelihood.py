@@ -4,7 +4,7 @@ The off-policy correction scores batch × candidates × c rows (12 800 for HIRO'
 SB3's ``SquashedDiagGaussianDistribution.log_prob`` builds and validates a ``torch.distributions.Normal`` for them;
 for a plain ReLU MLP actor this module writes the pass out instead — one ``addmm`` per layer, μ and log σ from one
 product with the stacked heads, the Gaussian log-density by hand, in chunks whose activations stay in cache — which
-gives the same numbers (to float32 rounding) in 0.56–0.87× the time (``benchmarks/sac_step.py``).
+gives the same numbers (to float32 rounding) in 0.49–0.78× the time (``benchmarks/sac_step.py``).
 ``tests/test_log_likelihood.py`` pins it to SB3's ``log_prob``; other actors (gSDE, other activations, a features
 extractor) take SB3's distribution.
 """
