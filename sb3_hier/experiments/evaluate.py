@@ -58,6 +58,17 @@ def load_model(path: str | Path, algo: str | None = None, device: str = "auto") 
     return cfg.check_algo(name).load(info["model"], device=device), info
 
 
+def _checked_model(
+    path: str | Path, algo: str | None, episodes: int, model: BaseAlgorithm | None
+) -> tuple[BaseAlgorithm, dict[str, Any]]:
+    """The model to evaluate (loaded unless given) and its run info, after checking ``episodes``."""
+    if episodes < 1:
+        raise cfg.ConfigError(f"--episodes {episodes}: must be >= 1")
+    if model is None:
+        return load_model(path, algo)
+    return model, run_info(path)
+
+
 def evaluate(
     path: str | Path,
     env: str | None = None,
@@ -89,12 +100,7 @@ def evaluate(
     :return: one row per force level (``RESULT_COLUMNS``).
     :raises ConfigError: on an unknown env id or algorithm, or when the env is unknown for a bare zip.
     """
-    if episodes < 1:
-        raise cfg.ConfigError(f"--episodes {episodes}: must be >= 1")
-    if model is None:
-        model, info = load_model(path, algo)
-    else:
-        info = run_info(path)
+    model, info = _checked_model(path, algo, episodes, model)
     env_id = env or info["env"]
     if env_id is None:
         ids = ", ".join(cfg.registered_env_ids())
@@ -206,12 +212,7 @@ def evaluate_manager_ablation(
     from sb3_hier.common.ablation import manager_ablation
     from sb3_hier.common.policies import HierarchicalPolicy
 
-    if episodes < 1:
-        raise cfg.ConfigError(f"--episodes {episodes}: must be >= 1")
-    if model is None:
-        model, info = load_model(path, algo)
-    else:
-        info = run_info(path)
+    model, info = _checked_model(path, algo, episodes, model)
     if not isinstance(getattr(model, "policy", None), HierarchicalPolicy):
         raise cfg.ConfigError(
             f"--manager-ablation: {str(path)!r} holds a {type(model).__name__} model, which has no manager whose "
