@@ -319,7 +319,11 @@ def _dry_run(script: Path, tmp_path: Path) -> tuple[list[list[str]], Path]:
     stubs.mkdir()
     for name in STUBBED:
         stub = stubs / name
-        stub.write_text('#!/usr/bin/env bash\n{ printf "%s\\037" "$(basename "$0")" "$@"; printf "\\036"; } >> "$CALLS"\n')
+        # one write per call: scripts start programs in parallel (`&`), and two writes could interleave
+        stub.write_text(
+            '#!/usr/bin/env bash\nrec="$(basename "$0")"\nfor a in "$@"; do rec+=$\'\\x1f\'"$a"; done\n'
+            'printf \'%s\\037\\036\' "$rec" >> "$CALLS"\n'
+        )
         stub.chmod(0o755)
     env = {**os.environ, "PATH": f"{stubs}{os.pathsep}{os.environ['PATH']}", "CALLS": str(log), "RUN_ROOT": str(run_root)}
     env.pop("PYTHON", None)
