@@ -357,7 +357,7 @@ def test_reproduce_scripts_are_named_commented_and_located_relative_to_the_repos
     assert len(scripts) >= 20
     for script in scripts:
         text = script.read_text()
-        assert not re.search(r"session|issue|§", script.name + text, re.IGNORECASE), script.name
+        assert not re.search(r"session|issue|\u00a7", script.name + text, re.IGNORECASE), script.name  # \u00a7: section sign
         assert "/work/" not in text and str(ROOT) not in text, script.name
         if script.suffix == ".sh":
             assert text.startswith("#!/usr/bin/env bash\n# ") and "set -euo pipefail" in text, script.name

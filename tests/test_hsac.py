@@ -668,3 +668,11 @@ def test_overlapped_round_trains_on_one_thread_until_the_env_answers(tiny_kwargs
         assert threads_seen[4:] == [2]
     finally:
         th.set_num_threads(threads)
+
+
+@pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
+def test_tensorboard_runs_are_named_after_the_algorithm_unless_named(algo, tiny_kwargs, tmp_path):
+    model = algo("MlpPolicy", "sb3_hier/PointMass-v0", tensorboard_log=str(tmp_path), **tiny_kwargs)
+    model.learn(60)
+    model.learn(60, tb_log_name="mine", reset_num_timesteps=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([f"{algo.__name__}_1", "mine_0"])

@@ -218,9 +218,18 @@ def test_a_regular_install_finds_its_configs(tmp_path):
     assert install.returncode == 0, install.stderr[-3000:]
     code = (
         "import sb3_hier.experiments.config as c; "
-        "print(c.DEFAULT_CONFIG_DIR); print(sorted(c.load_config('hsac', 'sb3_hier/PointMass-v0'))[:3])"
+        "print(c.DEFAULT_CONFIG_DIR); print(sorted(c.load_config('hsac', 'sb3_hier/PointMass-v0'))[:3]); "
+        # the rl-zoo3 entry's default config, and a model that trains, from the installed wheel alone
+        "from sb3_hier.zoo import with_default_config; print(with_default_config(['--algo', 'hsac'])[1]); "
+        "from sb3_hier import HierarchicalSAC; "
+        "m = HierarchicalSAC('MlpPolicy', 'sb3_hier/PointMass-v0', learning_starts=20, policy_kwargs=dict(net_arch=[8]), "
+        "manager_kwargs=dict(batch_size=4, train_freq=2), seed=0).learn(60); "
+        "print(m._n_updates, m._n_manager_updates, type(m.goal_box).__module__)"
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path,
                          env={"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"})  # fmt: skip
     assert run.returncode == 0, run.stderr[-3000:]
-    assert run.stdout.splitlines()[0] == str(site / "sb3_hier" / "zoo_configs")
+    lines = run.stdout.splitlines()
+    assert lines[0] == str(site / "sb3_hier" / "zoo_configs")
+    assert lines[2] == str(site / "sb3_hier" / "zoo_configs" / "hsac.yml")
+    assert lines[3] == "40 20 sb3_hier.common.goals"  # 40 worker rounds, the manager at every 2nd

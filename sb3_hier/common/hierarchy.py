@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import io
 import pathlib
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
@@ -26,7 +26,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, ReplayBufferSamples, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 
 from sb3_hier.common.buffers import ManagerSegmentBuffer, load_buffer_pair, save_buffer_pair
@@ -37,7 +37,7 @@ from sb3_hier.common.policies import SET_BY_ALGORITHM, HierarchicalPolicy, Hiera
 from sb3_hier.common.relabel import relabel_samples
 from sb3_hier.common.rollout import HierarchicalRollouts
 from sb3_hier.common.spaces import FlatObservation
-from sb3_hier.common.updates import TransitionBatch, mean_logs, sac_update
+from sb3_hier.common.updates import TransitionBatch, level_optimizers, mean_logs, sac_update
 from sb3_hier.common.validation import (
     check_bool,
     check_float,
@@ -46,6 +46,8 @@ from sb3_hier.common.validation import (
     check_policy_kwargs,
     check_spaces,
 )
+
+SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
 
 
 class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
@@ -242,7 +244,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         if self.goal_box.pending:
             self._set_inferred_goal_range()
         self.policy.set_training_mode(True)
-        self._update_learning_rate(self._optimizers(self.policy.worker, self.policy.worker_ent_coef))
+        self._update_learning_rate(level_optimizers(self.policy.worker, self.policy.worker_ent_coef))
         worker_logs = [
             self._worker_gradient_step(self._sample_worker_batch(batch_size), step) for step in range(gradient_steps)
         ]
@@ -260,7 +262,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         manager_logs: list[dict[str, th.Tensor]] = []
         if n_manager > 0 and self.manager_buffer.size() > 0:
             manager_lr = self.manager_lr_schedule(self._current_progress_remaining)
-            for optimizer in self._optimizers(self.policy.manager, self.policy.manager_ent_coef):
+            for optimizer in level_optimizers(self.policy.manager, self.policy.manager_ent_coef):
                 update_learning_rate(optimizer, manager_lr)
             manager_logs = [self._manager_gradient_step() for _ in range(n_manager)]
             self._n_manager_updates += n_manager
@@ -276,13 +278,6 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
                 self._relabel_rate_buffer.append(averaged.pop("relabel_rate"))
             for key, value in averaged.items():
                 self.logger.record(f"train/manager_{key}", value)
-
-    @staticmethod
-    def _optimizers(level: Any, ent_coef: Any) -> list[th.optim.Optimizer]:
-        optimizers = [level.actor.optimizer, level.critic.optimizer]
-        if ent_coef is not None and ent_coef.optimizer is not None:
-            optimizers.append(ent_coef.optimizer)
-        return optimizers
 
     # ------------------------------------------------------------------ training: one gradient step of each level
     def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
@@ -331,6 +326,19 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         )
         logs.update(sac_update(self.policy.manager, self.policy.manager_ent_coef, batch, manager.gamma, manager.tau))
         return logs
+
+    def learn(
+        self: SelfHierarchical,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str | None = None,
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfHierarchical:
+        """SB3's ``learn``; the TensorBoard run is named after the algorithm (``HierarchicalSAC_1``) unless given."""
+        tb_log_name = type(self).__name__ if tb_log_name is None else tb_log_name
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
 
     # ------------------------------------------------------------------ evaluation-time acting
     def predict(  # type: ignore[override]

@@ -302,6 +302,18 @@ def deterministic_update(
     return logs
 
 
+def level_optimizers(level: Any, ent_coef: EntropyCoefficient | None) -> list[th.optim.Optimizer]:
+    """The optimizers one level's learning rate applies to: actor, critic and, when α is learned, α's.
+
+    :param level: an SB3 ``SACPolicy`` or ``TD3Policy``.
+    :param ent_coef: its entropy coefficient (``None`` for a deterministic level).
+    """
+    optimizers = [level.actor.optimizer, level.critic.optimizer]
+    if ent_coef is not None and ent_coef.optimizer is not None:
+        optimizers.append(ent_coef.optimizer)
+    return optimizers
+
+
 def mean_logs(logs: list[dict[str, th.Tensor]]) -> dict[str, float]:
     """Average a list of per-step log dicts into floats (one device sync for all of them).
 

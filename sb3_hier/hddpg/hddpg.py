@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 from sb3_hier.common.overlap import OverlappedTraining
@@ -17,8 +17,6 @@ from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.updates import deterministic_update
 from sb3_hier.common.validation import check_float
 from sb3_hier.hddpg.policies import HierarchicalDDPGPolicy
-
-SelfHierarchicalDDPG = TypeVar("SelfHierarchicalDDPG", bound="HierarchicalDDPG")
 
 
 class HierarchicalDDPG(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
@@ -111,14 +109,3 @@ class HierarchicalDDPG(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
 
     def _worker_gradient_step(self, batch: Any, step: int) -> dict[str, th.Tensor]:
         return deterministic_update(self.policy.worker, batch, self.gamma, self.tau, update_actor=True)  # type: ignore[arg-type]
-
-    def learn(
-        self: SelfHierarchicalDDPG,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 4,
-        tb_log_name: str = "HierarchicalDDPG",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfHierarchicalDDPG:
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 from sb3_hier.common.overlap import OverlappedTraining
@@ -17,8 +17,6 @@ from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.common.updates import sac_update
 from sb3_hier.common.validation import check_ent_coef, check_int
 from sb3_hier.hsac.policies import HierarchicalSACPolicy
-
-SelfHierarchicalSAC = TypeVar("SelfHierarchicalSAC", bound="HierarchicalSAC")
 
 
 class HierarchicalSAC(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
@@ -176,14 +174,3 @@ class HierarchicalSAC(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
         update_target = (self._n_updates + step) % self.target_update_interval == 0
         assert self.policy.worker_ent_coef is not None
         return sac_update(self.policy.worker, self.policy.worker_ent_coef, batch, self.gamma, self.tau, update_target)
-
-    def learn(
-        self: SelfHierarchicalSAC,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 4,
-        tb_log_name: str = "HierarchicalSAC",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfHierarchicalSAC:
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
