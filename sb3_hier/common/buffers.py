@@ -102,6 +102,9 @@ class ManagerSegmentBuffer:
         self.row_serials = np.full(n, -1, dtype=np.int64)
         self.next_serials = np.full(n, -1, dtype=np.int64)
         self._serial = 0
+        #: demonstration windows kept apart (:meth:`add_demonstrations`) and their share of each minibatch
+        self.demos: ManagerSegmentBuffer | None = None
+        self.demo_fraction = 0.0
         self.reset_pending()
 
     def grow(self, buffer_size: int) -> None:
@@ -132,6 +135,38 @@ class ManagerSegmentBuffer:
         last = self._last_row >= 0
         self._last_row[last] = moved[self._last_row[last]]
         self.buffer_size, self.pos, self.full = new, len(order), False
+
+    def add_demonstrations(self, demos: ManagerSegmentBuffer, demo_fraction: float) -> None:
+        """Keep demonstration windows beside the online rows; :meth:`n_demo_rows` of each minibatch come from them.
+
+        :param demos: a buffer holding the demo windows (appended to those already kept).
+        :param demo_fraction: share of each minibatch drawn from them, in [0, 1).
+        """
+        old = getattr(self, "demos", None)
+        if old is not None and old.size() > 0:
+            merged = ManagerSegmentBuffer(
+                old.size() + demos.size(), self.obs_dim, self.goal_dim, self.action_dim, self.segment_length, 1, self.device
+            )
+            for name in _ROW_ARRAYS:
+                getattr(merged, name)[: old.size()] = getattr(old, name)[: old.size()]
+                getattr(merged, name)[old.size() :] = getattr(demos, name)[: demos.size()]
+            # the appended rows' links and serials continue after the kept ones
+            links = merged.next_row[old.size() :]
+            links[links >= 0] += old.size()
+            for name in ("row_serials", "next_serials"):
+                serials = getattr(merged, name)[old.size() :]
+                serials[serials >= 0] += old._serial
+            merged._serial = old._serial + demos._serial
+            merged.pos, merged.full = 0, True
+            demos = merged
+        self.demos, self.demo_fraction = demos, float(demo_fraction)
+
+    def n_demo_rows(self, batch_size: int) -> int:
+        """Rows of a ``batch_size`` minibatch to draw from the demonstration windows (see ``demo_buffers.demo_rows``)."""
+        from sb3_hier.common.demo_buffers import demo_rows
+
+        demos = getattr(self, "demos", None)  # buffers pickled before demonstrations existed have none
+        return demo_rows(getattr(self, "demo_fraction", 0.0), batch_size, 0 if demos is None else demos.size(), self.size())
 
     # ------------------------------------------------------------------ pending segments (one per env)
     def reset_pending(self, n_envs: int | None = None) -> None:

@@ -29,7 +29,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
 from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 
-from sb3_hier.common.buffers import ManagerSegmentBuffer, load_buffer_pair, save_buffer_pair
+from sb3_hier.common.buffers import ManagerSamples, ManagerSegmentBuffer, load_buffer_pair, save_buffer_pair
 from sb3_hier.common.config import ManagerConfig, WorkerConfig
 from sb3_hier.common.goals import GoalBox, find_goal_spec, resolve_goal_config
 from sb3_hier.common.hindsight import append_hindsight_rows, hindsight_row_count
@@ -308,14 +308,24 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             gamma=self.gamma,
         )
 
+    def _sample_manager_rows(self, buffer: ManagerSegmentBuffer, n: int) -> ManagerSamples | None:
+        """``n`` manager transitions of ``buffer``: sliding windows or stored segments, per ``manager_kwargs``."""
+        if n == 0:
+            return None
+        if self.manager_config.sliding_windows:
+            rows, offsets = buffer.sample_window_starts(n)
+            return buffer.get_windows(rows, offsets, self.goal_box.dims)
+        return buffer.get(buffer.sample_rows(n))  # the plain algorithm's batch and random draws
+
     def _manager_gradient_step(self) -> dict[str, th.Tensor]:
         """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
-        buffer, manager = self.manager_buffer, self.manager_config
-        if manager.sliding_windows:
-            rows, offsets = buffer.sample_window_starts(manager.batch_size)
-            data = buffer.get_windows(rows, offsets, self.goal_box.dims)
-        else:
-            data = buffer.get(buffer.sample_rows(manager.batch_size))  # the plain algorithm's batch and random draws
+        manager, n_demos = self.manager_config, self.manager_buffer.n_demo_rows(self.manager_config.batch_size)
+        data = self._sample_manager_rows(self.manager_buffer, manager.batch_size - n_demos)
+        if n_demos > 0:  # demonstration windows (load_demonstrations) after the online ones
+            demos = self._sample_manager_rows(self.manager_buffer.demos, n_demos)  # type: ignore[arg-type]
+            assert demos is not None
+            data = demos if data is None else ManagerSamples(*(th.cat(pair) for pair in zip(data, demos)))
+        assert data is not None
         goals, logs = data.goals, {}
         if manager.relabel:
             goals = relabel_samples(data, self.goal_box, self.policy.worker_log_likelihood, manager)

@@ -392,6 +392,16 @@ class PandaEnv(gym.Env):
         return self._env.sim
 
     @property
+    def observable_keys(self) -> tuple[str, ...]:
+        """The robosuite observables the observation concatenates, in layout order (one per block of :attr:`obs_names`)."""
+        return self._obs_keys
+
+    @property
+    def robosuite_name(self) -> str:
+        """The robosuite environment behind this task (what ``suite.make`` built)."""
+        return TASKS[self.task]
+
+    @property
     def obs_names(self) -> tuple[str, ...]:
         """Names of the observation blocks, in layout order."""
         return tuple(self.obs_layout)

@@ -37,6 +37,9 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {
 ZOO_KEYS = frozenset(
     {"n_timesteps", "policy", "n_envs", "env_kwargs", "monitor_kwargs", "noise_type", "noise_std", "normalize"}
 )
+#: our own run keys beside rl-zoo3's: ``demonstrations`` (expert episodes loaded into the replay buffers; see
+#: :mod:`sb3_hier.experiments.demos`). ``python -m sb3_hier.zoo`` refuses entries that set them.
+RUN_KEYS = frozenset({"demonstrations"})
 
 #: constructor arguments the run machinery sets itself (never from a config).
 RESERVED_KEYS = frozenset({"env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"})
@@ -103,7 +106,7 @@ def constructor_keys(cls: type[BaseAlgorithm]) -> set[str]:
 
 def valid_keys(algo: str) -> set[str]:
     """Hyperparameter keys a config or ``--hparam`` may set for ``algo``."""
-    keys = (constructor_keys(check_algo(algo)) | ZOO_KEYS) - RESERVED_KEYS
+    keys = (constructor_keys(check_algo(algo)) | ZOO_KEYS | RUN_KEYS) - RESERVED_KEYS
     return keys - {"noise_type", "noise_std"} if algo in ("hsac", "hddpg") else keys
 
 
@@ -298,7 +301,7 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
     :param hyperparams: config entry with overrides applied.
     :param action_dim: the env's action size (needed for ``noise_type``).
     :return: ``(model_kwargs, run_settings)``; run settings hold ``n_timesteps``, ``n_envs``, ``env_kwargs``,
-        ``monitor_kwargs``, ``policy``.
+        ``monitor_kwargs``, ``policy``, ``demonstrations``.
     :raises ConfigError: on a bad value.
     """
     check_keys(algo, hyperparams, source="config")
@@ -309,6 +312,7 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
         "env_kwargs": dict(_evaluate_expression("env_kwargs", hp.pop("env_kwargs", None)) or {}),
         "monitor_kwargs": dict(_evaluate_expression("monitor_kwargs", hp.pop("monitor_kwargs", None)) or {}),
         "policy": hp.pop("policy", "MlpPolicy"),
+        "demonstrations": _evaluate_expression("demonstrations", hp.pop("demonstrations", None)),
     }
     if hp.pop("normalize", False):
         raise ConfigError("normalize: VecNormalize is not supported by the experiment tools (sub-goals are raw obs changes)")

@@ -14,8 +14,11 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 
-#: the buffer classes :func:`enlarged_replay_buffer` rebuilds (exactly these: a subclass may keep state of its own)
-REBUILDABLE = (ReplayBuffer, DictReplayBuffer)
+from sb3_hier.common.demo_buffers import DemoReplayBuffer
+
+#: the buffer classes :func:`enlarged_replay_buffer` rebuilds (exactly these: a subclass may keep state of its own;
+#: a DemoReplayBuffer's own state, its demonstrations and their share, is carried over as is)
+REBUILDABLE = (ReplayBuffer, DictReplayBuffer, DemoReplayBuffer)
 
 
 def _stored_rows(buffer: ReplayBuffer) -> np.ndarray:
@@ -76,4 +79,6 @@ def enlarged_replay_buffer(buffer: ReplayBuffer, buffer_size: int) -> ReplayBuff
         obs, next_obs = _observations(buffer, row)
         infos = [{"TimeLimit.truncated": bool(t)} for t in buffer.timeouts[row]]
         grown.add(obs, next_obs, buffer.actions[row], buffer.rewards[row], buffer.dones[row], infos)
+    if isinstance(buffer, DemoReplayBuffer) and isinstance(grown, DemoReplayBuffer):
+        grown.demo_fraction, grown.demos = buffer.demo_fraction, buffer.demos
     return grown

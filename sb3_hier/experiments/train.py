@@ -43,6 +43,7 @@ from sb3_hier.experiments.common import (
     git_dirty,
     make_env,
 )
+from sb3_hier.experiments.demos import DemoSettings, add_to_model
 from sb3_hier.experiments.resume import enlarged_replay_buffer
 
 with require("zoo", feature=__name__):
@@ -431,6 +432,10 @@ def train(
     action_dim = int(np.prod(probe.action_space.shape)) if probe.action_space.shape else None
     probe.close()
     model_kwargs, run = cfg.resolve(algo, raw, action_dim=action_dim)
+    try:
+        demo_settings = DemoSettings.from_value(run["demonstrations"])
+    except ValueError as e:
+        raise cfg.ConfigError(str(e)) from e
     run["env_kwargs"].update(env_kwargs or {})
     total = int(timesteps if timesteps is not None else float(run["n_timesteps"] or 0))
     if total <= 0:
@@ -454,6 +459,7 @@ def train(
     ckpt = out / CHECKPOINT_DIR
     resuming = resume and (ckpt / MODEL_FILE).is_file() and (ckpt / "replay_buffer.pkl").is_file()
     segment = 0
+    previous: dict[str, Any] = {}
     if resuming:
         previous = json.loads((out / RUN_FILE).read_text()) if (out / RUN_FILE).is_file() else {}
         segment = int(previous.get("segments", 1))
@@ -470,6 +476,7 @@ def train(
         "config_file": str(cfg.config_file(algo, config)),
         "overrides": _jsonable(overrides),
         "hyperparams": _jsonable(model_kwargs),
+        "demonstrations": _jsonable(run["demonstrations"]),
         "eval": {"freq": eval_freq, "episodes": eval_episodes, "seed": eval_seed},
     }
     if resuming and (out / CONFIG_FILE).is_file():
@@ -490,6 +497,8 @@ def train(
         "git_dirty": git_dirty(),  # uncommitted changes in sb3_hier/ when the run started
         "versions": _versions(),
     }
+    if resuming and "demonstrations" in previous:
+        meta["demonstrations"] = previous["demonstrations"]  # loaded at the start; the checkpointed buffers hold them
     (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
 
     tb = str(out / TB_DIR)
@@ -502,6 +511,9 @@ def train(
     else:
         model = cls(run["policy"], vec, seed=seed, verbose=verbose, tensorboard_log=tb, device=device, **model_kwargs)
         rows = []
+        if demo_settings is not None:
+            meta["demonstrations"] = add_to_model(model, demo_settings, out, env, run["env_kwargs"])
+            (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
     remaining = total - int(model.num_timesteps)
 
     def eval_env() -> gym.Env:
