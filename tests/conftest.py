@@ -1,6 +1,8 @@
 """Shared fixtures: tiny networks and the fast point-mass env keep every algorithm test to seconds."""
 
 import os
+import subprocess
+from pathlib import Path
 
 import pytest
 import torch as th
@@ -56,3 +58,24 @@ def tiny_tune_settings():
         return TuneSettings(**base)  # type: ignore[arg-type]
 
     return make
+
+
+@pytest.fixture(scope="session")
+def pg_url():
+    """URL of a PostgreSQL server: ``$SB3_HIER_TEST_POSTGRES_URL`` when set (``.ci/run`` starts one), else one started
+    here with ``.ci/postgres.sh`` for the session and stopped afterwards. Skips, with the reason, when no server can be
+    started (no ``initdb``/``pg_ctl`` on the machine). Shared by the tuning and the sweep PostgreSQL tests.
+    """
+    url = os.environ.get("SB3_HIER_TEST_POSTGRES_URL")
+    if url:
+        yield url
+        return
+    pg_dir = f"/tmp/sb3_hier_pg_test_{os.getpid()}"
+    script = Path(__file__).resolve().parents[1] / ".ci" / "postgres.sh"
+    res = subprocess.run(["bash", str(script), "start", pg_dir], capture_output=True, text=True, timeout=120)
+    if res.returncode != 0:
+        pytest.skip(f"no PostgreSQL server could be started by {script} (exit {res.returncode}): {res.stderr.strip()[-500:]}")
+    try:
+        yield res.stdout.strip().splitlines()[-1]
+    finally:
+        subprocess.run(["bash", str(script), "stop", pg_dir], capture_output=True, timeout=120)

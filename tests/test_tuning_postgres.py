@@ -2,9 +2,9 @@
 trials (none lost, none duplicated), and a worker killed with SIGKILL mid-trial leaves a trial that the heartbeat
 marks FAIL and that is retried with the same parameters.
 
-The server: ``$SB3_HIER_TEST_POSTGRES_URL`` when set (``.ci/run`` starts one with ``.ci/postgres.sh``), else this
-module starts its own with ``.ci/postgres.sh`` and stops it afterwards. Skipped, with the reason, only when no
-server can be started (no ``initdb``/``pg_ctl`` on the machine).
+The server: the ``pg_url`` fixture of ``conftest.py`` (``$SB3_HIER_TEST_POSTGRES_URL`` when set, else one started
+with ``.ci/postgres.sh``). Skipped, with the reason, only when no server can be started (no ``initdb``/``pg_ctl`` on
+the machine).
 """
 
 from __future__ import annotations
@@ -26,23 +26,6 @@ from sb3_hier.tuning.study import tune
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = "sb3_hier/PointMass-v0"
-
-
-@pytest.fixture(scope="module")
-def pg_url():
-    url = os.environ.get("SB3_HIER_TEST_POSTGRES_URL")
-    if url:
-        yield url
-        return
-    pg_dir = f"/tmp/sb3_hier_pg_test_{os.getpid()}"
-    script = ROOT / ".ci" / "postgres.sh"
-    res = subprocess.run(["bash", str(script), "start", pg_dir], capture_output=True, text=True, timeout=120)
-    if res.returncode != 0:
-        pytest.skip(f"no PostgreSQL server could be started by {script} (exit {res.returncode}): {res.stderr.strip()[-500:]}")
-    try:
-        yield res.stdout.strip().splitlines()[-1]
-    finally:
-        subprocess.run(["bash", str(script), "stop", pg_dir], capture_output=True, timeout=120)
 
 
 @pytest.fixture

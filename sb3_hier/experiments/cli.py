@@ -214,7 +214,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.n_envs is not None:
         extra["n_envs"] = args.n_envs
     rows = sweep(args.algos, args.envs, args.seeds, args.out, args.timesteps, args.jobs, args.config_dir, args.hparam,
-                 args.env_kwarg, extra)  # fmt: skip
+                 args.env_kwarg, extra, storage=args.storage, study_name=args.study_name,
+                 heartbeat_interval=args.heartbeat_interval, grace_period=args.grace_period)  # fmt: skip
     failed = [r for r in rows if r["status"].startswith("failed")]
     print(f"{len(rows)} runs: {sum(r['status'] == 'skipped' for r in rows)} skipped, "
           f"{sum(r['status'] == 'finished' for r in rows)} trained, {len(failed)} failed")  # fmt: skip
@@ -311,13 +312,19 @@ def add_commands(sub: Any) -> None:
     g.add_argument("--threads", type=int, default=1)
     g.set_defaults(func=cmd_plot_subgoals)
 
-    s = sub.add_parser("sweep", help="algorithms × seeds × envs, sequential or --jobs N, skips finished runs")
+    s = sub.add_parser("sweep", help="algorithms × seeds × envs: sequential, --jobs N, or workers sharing --storage")
     s.add_argument("--algos", nargs="+", required=True, help=f"of {', '.join(algos)}")
     s.add_argument("--envs", nargs="+", required=True)
     s.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    s.add_argument("--out", required=True, help="sweep root: OUT/<algo>/<env>_<seed>/")
+    s.add_argument("--out", "--root", dest="out", required=True, help="sweep root: OUT/<algo>/<env>_<seed>/")
     s.add_argument("--timesteps", type=int, default=None)
-    s.add_argument("--jobs", type=int, default=1, help="parallel training processes")
+    s.add_argument("--jobs", type=int, default=1, help="parallel training processes (not with --storage)")
+    s.add_argument("--storage", default=None,
+                   help="postgresql://user@host:port/db or a journal file path.log: this process is one worker of a sweep "
+                   "shared by every worker (any machine) started with the same command, storage and shared --out")  # fmt: skip
+    s.add_argument("--study-name", default=None, help="the sweep's study on --storage (default sweep-<OUT's folder name>)")
+    s.add_argument("--heartbeat-interval", type=int, default=60, help="seconds (PostgreSQL storages)")
+    s.add_argument("--grace-period", type=int, default=None, help="seconds without heartbeat before a run is claimed again")
     s.add_argument("--config-dir", default=None, help="folder with <algo>.yml (default zoo_configs/)")
     s.add_argument("--hparam", action="append", default=[], metavar="[ALGO:]KEY=VALUE")
     s.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")

@@ -4,7 +4,8 @@ Layout: ``ROOT/<algo>/<env-slug>_<seed>/`` (rl-zoo3's ``<log folder>/<algo>/<env
 ``rl_zoo3.plots.plot_train -f ROOT -a hsac -e <env-slug> -y success`` reads the Monitor CSVs too). A finished run
 (``run.json`` status ``finished`` with at least the requested steps) is skipped; an interrupted one resumes from its
 checkpoint. ``jobs > 1`` runs that many ``python -m sb3_hier train`` processes at once (one torch thread each),
-each logging to ``<run>/train.log``.
+each logging to ``<run>/train.log``. ``storage`` (``--storage``) makes this call one worker of a sweep shared through an
+Optuna storage by any number of workers on any machines (:mod:`sb3_hier.experiments.distributed`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from typing import Any
 
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import env_slug
-from sb3_hier.experiments.train import is_finished, train
+from sb3_hier.experiments.train import TrainResult, is_finished, train
 
 
 def run_dir(root: str | Path, algo: str, env: str, seed: int) -> Path:
@@ -61,6 +62,10 @@ def sweep(
     env_kwargs: Sequence[str] = (),
     train_args: dict[str, Any] | None = None,
     verbose: bool = True,
+    storage: str | None = None,
+    study_name: str | None = None,
+    heartbeat_interval: int = 60,
+    grace_period: int | None = None,
 ) -> list[dict[str, Any]]:
     """Run (or skip) every combination; return one status row per run.
 
@@ -76,7 +81,14 @@ def sweep(
     :param train_args: extra :func:`~sb3_hier.experiments.train.train` keyword arguments (``eval_freq``,
         ``eval_episodes``, ``n_envs``, ...), passed as CLI flags to the processes when ``jobs > 1``.
     :param verbose: print one line per run.
-    :return: rows ``algo``, ``env``, ``seed``, ``out``, ``status`` (``skipped``, ``finished`` or ``failed: ...``).
+    :param storage: ``--storage`` (PostgreSQL URL or journal file): be one worker of the sweep shared there, training
+        one cell at a time in this process until the grid is done (see :mod:`sb3_hier.experiments.distributed`).
+    :param study_name: the sweep's study on ``storage`` (default ``sweep-<root's folder name>``).
+    :param heartbeat_interval: seconds between heartbeats (PostgreSQL).
+    :param grace_period: seconds without heartbeat before a dead worker's cell is queued again.
+    :return: rows ``algo``, ``env``, ``seed``, ``out``, ``status`` (``skipped``, ``finished`` or ``failed: ...``); with
+        ``storage`` the cells this worker ran.
+    :raises ConfigError: on a bad algorithm, env, ``--hparam``, ``--jobs`` (> 1 with ``storage``) or ``storage``.
     """
     for a in algos:
         cfg.check_algo(a)
@@ -84,6 +96,13 @@ def sweep(
         cfg.check_env_id(e)
     if jobs < 1:
         raise cfg.ConfigError(f"--jobs {jobs}: must be >= 1")
+    if storage is not None and jobs != 1:
+        raise cfg.ConfigError(
+            f"--jobs {jobs} with --storage {storage!r}: a --storage worker trains one run at a time in its own process; "
+            "start the same command once per worker (on any machines) instead"
+        )
+    if storage is None and study_name is not None:
+        raise cfg.ConfigError(f"--study-name {study_name!r} needs --storage (a local sweep has no study)")
     per_algo = split_overrides(hparams, algos)
     env_kw = {k: cfg.parse_value(v) for k, _, v in (item.partition("=") for item in env_kwargs)}
     extra = dict(train_args or {})
@@ -93,6 +112,18 @@ def sweep(
 
     def config_of(algo: str) -> Path | None:
         return None if config_dir is None else Path(config_dir) / f"{algo}.yml"
+
+    def train_cell(a: str, e: str, s: int, out: Path) -> TrainResult:
+        return train(a, e, out, timesteps=timesteps, seed=s, config=config_of(a), hparams=per_algo[a], env_kwargs=env_kw,
+                     **extra)  # fmt: skip
+
+    if storage is not None:
+        from sb3_hier.experiments.distributed import run_worker
+
+        settings = {"timesteps": timesteps, "hparams": {a: cfg.parse_overrides(per_algo[a], a) for a in algos},
+                    "env_kwargs": env_kw, "train_args": extra}  # fmt: skip
+        return run_worker(grid, root, storage, train_cell, settings, timesteps, study_name, heartbeat_interval, grace_period,
+                          verbose)  # fmt: skip
 
     todo = []
     for a, e, s in grid:
@@ -107,8 +138,7 @@ def sweep(
     def run_inline(a: str, e: str, s: int, out: Path) -> str:
         if verbose:
             print(f"train  {a} {e} seed {s} -> {out}", flush=True)
-        train(a, e, out, timesteps=timesteps, seed=s, config=config_of(a), hparams=per_algo[a], env_kwargs=env_kw,
-              **extra)  # fmt: skip
+        train_cell(a, e, s, out)
         return "finished"
 
     def run_process(a: str, e: str, s: int, out: Path) -> str:
