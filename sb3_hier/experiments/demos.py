@@ -4,7 +4,8 @@ entry of a training config.
 A config entry (rl-zoo3 yml) may carry ``demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.25)"``:
 ``sb3-hier train`` then records that many expert episodes into ``<run>/demonstrations.hdf5`` (or reads ``path=...``)
 and loads them into the model's replay buffers before learning (:func:`~sb3_hier.common.demo_buffers.
-load_demonstrations`). A resumed run finds them in its checkpointed buffers.
+load_demonstrations`); ``bc_weight=w`` adds the Q-filtered behaviour-cloning loss. A resumed run finds the
+demonstrations in its checkpointed buffers.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from sb3_hier.common.behaviour_cloning import BehaviourCloning
 from sb3_hier.common.demo_buffers import load_demonstrations
 from sb3_hier.common.demonstrations import collect_demonstrations, read_demonstrations, write_demonstrations
 from sb3_hier.experiments.common import make_env
@@ -37,6 +39,8 @@ class DemoSettings:
     :param seed: reset seed of the first recorded episode.
     :param demo_fraction: share of each minibatch drawn from the demonstrations.
     :param successful_only: keep only the episodes that end in success.
+    :param bc_weight: weight of the Q-filtered behaviour-cloning loss
+        (:class:`~sb3_hier.common.behaviour_cloning.BehaviourCloning`; 0: none).
     """
 
     path: str | None = None
@@ -45,6 +49,7 @@ class DemoSettings:
     seed: int = DEMO_SEED
     demo_fraction: float = 0.25
     successful_only: bool = False
+    bc_weight: float = 0.0
 
     @classmethod
     def from_value(cls, value: Any) -> DemoSettings | None:
@@ -67,7 +72,13 @@ class DemoSettings:
             raise ValueError(f"demonstrations['action_noise']={settings.action_noise!r}: must be a number in [0, 1]")
         if not isinstance(settings.demo_fraction, (int, float)) or not 0 <= settings.demo_fraction < 1:
             raise ValueError(f"demonstrations['demo_fraction']={settings.demo_fraction!r}: must be a number in [0, 1)")
+        if isinstance(settings.bc_weight, bool) or not isinstance(settings.bc_weight, (int, float)) or settings.bc_weight < 0:
+            raise ValueError(f"demonstrations['bc_weight']={settings.bc_weight!r}: must be a number >= 0")
         return settings
+
+    def callbacks(self) -> list[Any]:
+        """The training callbacks these settings ask for (behaviour cloning when ``bc_weight > 0``)."""
+        return [BehaviourCloning(self.bc_weight)] if self.bc_weight > 0 else []
 
 
 def record(

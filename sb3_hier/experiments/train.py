@@ -527,7 +527,7 @@ def train(
         if remaining > 0:
             model.learn(
                 remaining,
-                callback=CallbackList([evaluator, *callbacks]),
+                callback=CallbackList([evaluator, *(demo_settings.callbacks() if demo_settings else []), *callbacks]),
                 reset_num_timesteps=not resuming,
                 tb_log_name=algo,
                 progress_bar=progress_bar,
