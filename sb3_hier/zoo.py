@@ -23,6 +23,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 #: our algorithm names for rl-zoo3 (its own sac/ddpg stay SB3's)
@@ -88,10 +89,9 @@ class _Peek(argparse.ArgumentParser):
         raise _ArgvError(message)
 
 
-def _peek(args: list[str]) -> tuple[str | None, str | None, bool]:
-    """``(--algo, --env, whether -conf/--conf-file was given)`` as rl-zoo3's ``train`` parser reads ``args`` (the same
-    option strings, ``--opt=value`` forms and unique prefixes such as ``--conf``); ``(None, None, False)`` when they
-    cannot be read.
+def _peek(args: list[str]) -> tuple[str | None, str | None, str | None]:
+    """``(--algo, --env, -conf/--conf-file)`` as rl-zoo3's ``train`` parser reads ``args`` (the same option strings,
+    ``--opt=value`` forms and unique prefixes such as ``--conf``); ``(None, None, None)`` when they cannot be read.
     """
     parser = _Peek(add_help=False)
     parser.add_argument("--algo", default=None)
@@ -100,8 +100,8 @@ def _peek(args: list[str]) -> tuple[str | None, str | None, bool]:
     try:
         known, _ = parser.parse_known_args(args)
     except _ArgvError:
-        return None, None, False
-    return known.algo, known.env, known.conf_file is not None
+        return None, None, None
+    return known.algo, known.env, known.conf_file
 
 
 def with_default_config(args: list[str]) -> list[str]:
@@ -115,7 +115,8 @@ def with_default_config(args: list[str]) -> list[str]:
     :param args: rl-zoo3's ``train`` arguments (without the command name).
     :raises ConfigError: when sb3_hier's config of the algorithm cannot be found (a broken install).
     """
-    algo, env, has_conf = _peek(args)
+    algo, env, conf = _peek(args)
+    has_conf = conf is not None
     # rl-zoo3's own sac/ddpg files know nothing of sb3_hier's envs: the shipped baselines' entries answer for those
     ours = algo in ZOO_ALGOS or (algo in ("sac", "ddpg") and str(env).startswith("sb3_hier/"))
     if not ours or has_conf:
@@ -123,6 +124,29 @@ def with_default_config(args: list[str]) -> list[str]:
     from sb3_hier.experiments.config import config_file
 
     return ["-conf", str(config_file(str(algo))), *args]
+
+
+def refuse_run_keys(args: list[str]) -> None:
+    """Stop an rl-zoo3 ``train`` whose config entry sets keys only ``sb3-hier train`` reads (``demonstrations``):
+    rl-zoo3 would hand them to the algorithm's constructor.
+
+    :param args: rl-zoo3's ``train`` arguments (with ``-conf``).
+    :raises ConfigError: naming the file, the entry and the keys.
+    """
+    import yaml
+
+    from sb3_hier.experiments.config import RUN_KEYS, ConfigError
+
+    _, env, conf = _peek(args)
+    if env is None or conf is None or not conf.endswith((".yml", ".yaml")) or not Path(conf).is_file():
+        return  # rl-zoo3 reports a missing file or a .py config itself
+    entry = (yaml.safe_load(Path(conf).read_text()) or {}).get(env) or {}
+    ours = sorted(RUN_KEYS & set(entry))
+    if ours:
+        raise ConfigError(
+            f"{conf}: the {env} entry sets {ours}, which rl-zoo3 does not know; train it with "
+            f"`sb3-hier train --algo <algo> --env {env} --config {conf}`"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -142,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
         register()
         run = _command(argv[0])
         args = with_default_config(argv[1:]) if argv[0] == "train" else argv[1:]
+        if argv[0] == "train":
+            refuse_run_keys(args)
     except (MissingExtraError, ConfigError) as e:
         print(f"python -m sb3_hier.zoo {argv[0]}: error: {e}", file=sys.stderr)
         return 2

@@ -79,7 +79,8 @@ def test_file_round_trip_and_layout(panda_env, panda_episodes, tmp_path):
         # one dataset per robosuite observable, the flat observation's slices
         eef = panda_env.unwrapped.obs_indices("eef_pos")
         assert np.array_equal(demo["obs/robot0_eef_pos"][:], panda_episodes[1].observations[:-1, eef])
-        assert np.array_equal(demo["next_obs/cube_pos"][-1], panda_episodes[1].observations[-1, panda_env.unwrapped.obs_indices("cube_pos")])
+        cube = panda_env.unwrapped.obs_indices("cube_pos")
+        assert np.array_equal(demo["next_obs/cube_pos"][-1], panda_episodes[1].observations[-1, cube])
 
 
 def test_expert_noise_changes_actions_and_stays_in_bounds(panda_env):
@@ -176,7 +177,8 @@ def test_conversion_keeps_online_rows_and_refuses_other_buffers(maze_env):
 def test_hierarchy_gets_hindsight_windows_and_worker_transitions(maze_env, tiny_kwargs):
     episodes = maze_episodes(maze_env, 2)  # 23 steps each: windows of 5, 5, 5, 5, 3
     model = HierarchicalSAC("MlpPolicy", maze_env, **tiny_kwargs)
-    c, dims, half = model.manager_period, model.goal_box.dims, model.goal_box.half_range
+    dims, half = model.goal_box.dims, model.goal_box.half_range
+    assert model.manager_period == 5
     load_demonstrations(model, episodes, demo_fraction=0.5)
     manager = model.manager_buffer.demos
     assert manager.size() == 2 * 5 and model.manager_buffer.size() == 0
@@ -196,7 +198,8 @@ def test_hierarchy_gets_hindsight_windows_and_worker_transitions(maze_env, tiny_
     assert np.allclose(worker.observations[7, 0], np.concatenate([s[7], g7]))
     reward = model.worker_config.intrinsic_reward_scale * intrinsic_reward(s[7:8], g7[None], s[8:9], dims)[0]
     assert np.isclose(worker.rewards[7, 0], reward, atol=1e-5)
-    assert np.allclose(worker.next_observations[7, 0], np.concatenate([s[8], goal_transition(s[7:8], g7[None], s[8:9], dims)[0]]))
+    g8 = goal_transition(s[7:8], g7[None], s[8:9], dims)[0]
+    assert np.allclose(worker.next_observations[7, 0], np.concatenate([s[8], g8]))
 
 
 def test_manager_batches_hold_the_demo_share(maze_env, tiny_kwargs, monkeypatch):
@@ -310,3 +313,60 @@ def test_behaviour_cloning_callback_trains_both_levels(maze_env, tiny_kwargs):
 def test_plain_replay_buffer_is_untouched_without_demos(maze_env):
     model = SAC("MlpPolicy", maze_env, buffer_size=100)
     assert type(model.replay_buffer) is ReplayBuffer
+
+
+# ---------------------------------------------------------------- the command line and the run config
+def test_cli_collect_and_info(tmp_path, capsys):
+    from sb3_hier.__main__ import main
+
+    path = tmp_path / "demos.hdf5"
+    args = ["--env", "sb3_hier/PandaLift-v0", "--algo", "sac", "--env-kwarg", "horizon=25"]
+    assert main(["demos", "collect", str(path), "--episodes", "2", "--action-noise", "0.05", *args]) == 0
+    recorded = json.loads(capsys.readouterr().out)
+    assert recorded["episodes"] == 2 and recorded["transitions"] == 50
+    with h5py.File(path) as f:  # the entry's env kwargs (OSC_POSITION: 4-D actions) and the override
+        assert f["data/demo_0/actions"].shape == (25, 4)
+        assert json.loads(f["data"].attrs["env_args"])["env_kwargs"]["horizon"] == 25
+    assert main(["demos", "info", str(path), *args]) == 0
+    assert json.loads(capsys.readouterr().out)["episodes"] == 2
+    with pytest.raises(SystemExit) as stop:  # --episodes missing: a user error, exit code 2
+        main(["demos", "collect", str(path), *args])
+    assert stop.value.code == 2 and "--episodes" in capsys.readouterr().err
+
+
+def test_train_records_loads_and_resumes_with_demonstrations(tmp_path):
+    from sb3_hier.experiments.train import train
+
+    out = tmp_path / "run"
+    common = dict(
+        algo="hsac",
+        env="sb3_hier/PandaLift-v0",
+        out=out,
+        env_kwargs={"horizon": 25},
+        hparams=[
+            "learning_starts=50",
+            "batch_size=16",
+            "policy_kwargs=dict(net_arch=[16])",
+            "demonstrations=dict(episodes=2, demo_fraction=0.5, bc_weight=0.5)",
+        ],
+        eval_freq=100,
+        eval_episodes=1,
+        progress_bar=False,
+    )
+    first = train(timesteps=100, **common)
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["demonstrations"]["loaded_transitions"] == 50 and (out / "demonstrations.hdf5").is_file()
+    assert first.model.replay_buffer.demos.size() == 50 and first.model.manager_buffer.demos.size() == 6
+    stamp = (out / "demonstrations.hdf5").stat().st_mtime_ns
+    second = train(timesteps=200, **common)  # resumes: the checkpointed buffers hold the demos, none loaded again
+    assert second.model.replay_buffer.demos.size() == 50 and second.model.manager_buffer.demos.size() == 6
+    assert (out / "demonstrations.hdf5").stat().st_mtime_ns == stamp
+    assert json.loads((out / "run.json").read_text())["demonstrations"]["loaded_transitions"] == 50
+
+
+def test_train_refuses_a_bad_demonstrations_entry(tmp_path):
+    from sb3_hier.experiments.config import ConfigError
+    from sb3_hier.experiments.train import train
+
+    with pytest.raises(ConfigError, match="allowed"):
+        train("sac", "sb3_hier/PandaLift-v0", out=tmp_path, timesteps=10, hparams=["demonstrations=dict(n=3)"])

@@ -120,3 +120,13 @@ def test_flat_baselines_get_the_shipped_config_only_on_sb3_hier_envs():
     ]
     assert with_default_config(["--algo", "ddpg", "--env", "Pendulum-v1"]) == ["--algo", "ddpg", "--env", "Pendulum-v1"]
     assert with_default_config(["--algo=sac", "--env=sb3_hier/PandaReach-v0"])[1].endswith("sac.yml")
+
+
+def test_zoo_train_refuses_entries_with_keys_only_sb3_hier_reads(capsys):
+    from sb3_hier.experiments.config import DEFAULT_CONFIG_DIR
+    from sb3_hier.zoo import main
+
+    conf = str(DEFAULT_CONFIG_DIR / "demos" / "sac.yml")
+    assert main(["train", "--algo", "sac", "--env", "sb3_hier/PandaStack-v0", "-conf", conf]) == 2
+    err = capsys.readouterr().err
+    assert "['demonstrations']" in err and "sb3-hier train" in err

@@ -13,7 +13,10 @@ import numpy as np
 import pytest
 import yaml
 
+from sb3_hier.common.demo_buffers import load_demonstrations
+from sb3_hier.common.demonstrations import collect_demonstrations
 from sb3_hier.experiments import config as cfg
+from sb3_hier.experiments.demos import DemoSettings
 
 CONFIG_FILES = sorted(cfg.DEFAULT_CONFIG_DIR.rglob("*.yml"))
 ENTRIES = [(path, env_id) for path in CONFIG_FILES for env_id in yaml.safe_load(path.read_text()) if env_id != "default"]
@@ -39,7 +42,12 @@ def test_zoo_entry_builds_and_trains(path, env_id):
         if model_kwargs.get("goal_range", "auto") == "auto" and getattr(env.unwrapped, "goal_spec", None) is None:
             model_kwargs["goal_range"] = 1.0  # an inferred range needs a 500-step warm-up; the entry's own is used elsewhere
     model = cfg.ALGOS[algo](run["policy"], env, seed=0, **model_kwargs)
-    model.learn(STEPS)
+    callbacks = []
+    settings = DemoSettings.from_value(run["demonstrations"])
+    if settings is not None:  # one recorded expert episode stands in for the entry's demonstrations
+        load_demonstrations(model, collect_demonstrations(env, 1, action_noise=settings.action_noise), settings.demo_fraction)
+        callbacks = settings.callbacks()
+    model.learn(STEPS, callback=callbacks)
     assert model.num_timesteps == STEPS and model._n_updates > 0
     env.close()
 

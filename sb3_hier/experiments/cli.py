@@ -1,6 +1,6 @@
 """Argument parsers of the experiment verbs (``train``, ``evaluate``, ``robustness``, ``plot``, ``plot-subgoals``,
-``sweep``, ``package``), added to ``sb3-hier``'s parser by :func:`add_commands`. Each handler calls the module's Python
-function.
+``sweep``, ``demos``, ``package``), added to ``sb3-hier``'s parser by :func:`add_commands`. Each handler calls the
+module's Python function.
 """
 
 from __future__ import annotations
@@ -236,6 +236,28 @@ def cmd_package(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_demos(args: argparse.Namespace) -> int:
+    from sb3_hier.experiments import demos
+
+    env_kwargs: dict[str, Any] = {}
+    if args.algo is not None:  # the env settings the model will learn with: those of its config entry
+        from sb3_hier.experiments import config as cfg
+
+        _, run = cfg.resolve(args.algo, cfg.load_config(args.algo, args.env, args.config))
+        env_kwargs.update(run["env_kwargs"])
+    env_kwargs.update(_kv(args.env_kwarg, "--env-kwarg"))
+    if args.action == "collect":
+        if args.episodes is None:
+            raise ValueError("sb3-hier demos collect: --episodes N is required")
+        summary = demos.record(
+            args.env, args.file, args.episodes, env_kwargs, args.action_noise, args.seed, args.successful_only
+        )
+    else:
+        summary = demos.describe(args.file, args.env, env_kwargs)
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
 def add_commands(sub: Any) -> None:
     """Add the experiment verbs to an ``argparse`` subparsers object."""
     algos = sorted(ALGOS)
@@ -332,6 +354,19 @@ def add_commands(sub: Any) -> None:
     s.add_argument("--eval-episodes", type=int, default=10)
     s.add_argument("--n-envs", type=int, default=None)
     s.set_defaults(func=cmd_sweep)
+
+    d = sub.add_parser("demos", help="record the scripted expert into a demonstration file (robomimic hdf5), or describe one")
+    d.add_argument("action", choices=["collect", "info"], help="collect: run the expert and write FILE; info: summarise FILE")
+    d.add_argument("file", help="the hdf5 file")
+    d.add_argument("--env", required=True, help="env id, e.g. sb3_hier/PandaStack-v0 (collect: a Panda task)")
+    d.add_argument("--episodes", type=int, default=None, help="collect: episodes to record")
+    d.add_argument("--action-noise", type=float, default=0.0, help="collect: Gaussian noise std, fraction of the action range")
+    d.add_argument("--seed", type=int, default=20_000, help="collect: reset seed of the first episode")
+    d.add_argument("--successful-only", action="store_true", help="collect: write only the episodes that succeed")
+    d.add_argument("--algo", default=None, help="take the env kwargs of this algorithm's config entry for --env")
+    d.add_argument("--config", default=None, help="with --algo: the config file (default zoo_configs/<algo>.yml)")
+    d.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", help="env kwarg, repeatable")
+    d.set_defaults(func=cmd_demos)
 
     k = sub.add_parser("package", help="a run folder as an offline Hugging Face Hub model folder")
     k.add_argument("run_dir")

@@ -106,7 +106,7 @@ def record(
         recorded = collect_demonstrations(env, episodes, action_noise=action_noise, seed=seed)
         kept = [e for e in recorded if e.success] if successful_only else recorded
         if not kept:
-            raise RuntimeError(f"none of the {episodes} expert episodes in {env_id} succeeded; nothing to write")
+            raise ValueError(f"none of the {episodes} expert episodes in {env_id} succeeded; nothing to write")
         write_demonstrations(out, kept, env, env_id, env_kwargs)
     finally:
         env.close()

@@ -1,0 +1,24 @@
+# Flat SAC with the same demonstrations as zoo_configs/demos/hsac.yml (the same aids, budget and settings: the
+# zoo_configs/sac.yml entry plus `demonstrations`). Read by `sb3-hier train --algo sac --config zoo_configs/demos/sac.yml`.
+default: &default
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_envs: 1
+  learning_rate: !!float 1e-3
+  batch_size: 256
+  buffer_size: 1000000
+  ent_coef: auto
+  gamma: 0.98
+  tau: 0.05
+  learning_starts: 1000
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+  demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.5)"
+
+sb3_hier/PandaStack-v0:
+  <<: *default
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=150)"
+
+sb3_hier/PandaPickPlace-v0:
+  <<: *default
+  env_kwargs: "dict(controller='OSC_POSITION', horizon=100)"
