@@ -33,6 +33,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sb3_hier.common.extras import require
+
 __all__ = ["Episode", "collect_demonstrations", "observable_keys", "read_demonstrations", "write_demonstrations"]
 
 FLAT_KEY = "flat"
@@ -172,7 +174,8 @@ def write_demonstrations(
     :param env_kwargs: the env's keyword arguments, recorded in the file (robomimic's ``env_args``).
     :return: the path.
     """
-    import h5py
+    with require("robosuite", feature="demonstration files (hdf5)"):
+        import h5py
 
     if len(episodes) == 0:
         raise ValueError("write_demonstrations: no episodes to write")
@@ -230,7 +233,8 @@ def read_demonstrations(path: str | Path, env: gym.Env | Any, max_episodes: int 
     :raises ValueError: the file lacks ``data/demo_*`` groups, an observable the env needs, or has another action
         or observation size.
     """
-    import h5py
+    with require("robosuite", feature="demonstration files (hdf5)"):
+        import h5py
 
     path = Path(path)
     if not path.is_file():
