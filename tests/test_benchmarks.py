@@ -302,7 +302,11 @@ def _scripts(suffix: str) -> list[Path]:
 
 
 #: arguments a script needs (the others take none or have defaults)
-SCRIPT_ARGS = {"collect_runs.sh": ["runs_in", "results/out", "hsac"], "lift_ddpg_hddpg.sh": ["ddpg"]}
+SCRIPT_ARGS = {
+    "collect_runs.sh": ["runs_in", "results/out", "hsac"],
+    "lift_ddpg_hddpg.sh": ["ddpg"],
+    "manipulation_demos.sh": ["stack"],
+}
 #: the programs the scripts call, replaced by a stub that records its arguments
 STUBBED = ("python", "sb3-hier", "git", "cp", "mv")
 

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Stack and Pick-and-Place with demonstrations: the zoo_configs/demos entries (each task's zoo entry plus 100 episodes
+# of the scripted expert with 10 % action noise, recorded into the run folder, half of every batch drawn from them,
+# learning_starts 1000), hsac and sac side by side, one torch thread each; every evaluation (10 deterministic and 10
+# stochastic episodes every 10k steps) checkpoints model + replay buffers (demonstrations included), so running the
+# script again resumes. Then the curves, the shareable part of each run folder, and the manager ablation of every
+# HSAC seed (sb3-hier evaluate --manager-ablation, 50 episodes per mode). Seed paper: 10M steps x 5 seeds.
+# Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace; RUN_ROOT=..., STEPS=..., SEEDS=...)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+RUN_ROOT=${RUN_ROOT:-runs}
+STEPS=${STEPS:-150000}
+SEEDS=${SEEDS:-0 1 2}
+case ${1:-} in
+  stack) env=sb3_hier/PandaStack-v0; title="Panda Stack (OSC_POSITION, horizon 150) with 100 demonstrations" ;;
+  pickplace) env=sb3_hier/PandaPickPlace-v0; title="Panda Pick-and-Place (OSC_POSITION, horizon 100) with 100 demonstrations" ;;
+  *) echo "usage: $0 stack|pickplace" >&2; exit 2 ;;
+esac
+RUNS=$RUN_ROOT/$1_demos
+OUT=results/$1_demos
+export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
+slug=${env//\//-}
+for seed in $SEEDS; do
+  for algo in hsac sac; do
+    sb3-hier train --algo "$algo" --env "$env" --seed "$seed" --config "zoo_configs/demos/$algo.yml" \
+      --out "$RUNS/$algo/${slug}_$seed" --timesteps "$STEPS" --eval-freq 10000 --eval-episodes 10 \
+      --checkpoint --resume --no-progress-bar --threads 1 &
+  done
+  wait
+done
+sb3-hier plot "$RUNS" --out "$OUT" --title "$title, seeds $SEEDS"
+bash benchmarks/reproduce/collect_runs.sh "$RUNS" "$OUT" hsac sac
+for seed in $SEEDS; do
+  run="$RUNS/hsac/${slug}_$seed"
+  sb3-hier evaluate "$run" --manager-ablation --episodes 50 --out "$OUT/manager_ablation_seed$seed.csv"
+done
