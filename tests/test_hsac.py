@@ -62,7 +62,10 @@ def test_defaults_are_table_1_except_the_measured_manager_settings():
     assert worker.subgoal_tolerance is None and model.subgoal_tolerance() == pytest.approx(0.1 * np.sqrt(8.0))
     # the user's (absent) dicts are kept as given; the checked options are the dataclasses' defaults
     assert model.manager_kwargs is None and model.worker_kwargs is None
-    assert manager == ManagerConfig() and worker == WorkerConfig()
+    # hindsight at both levels is "auto": on for GoalEnvs only, so off on this Box env
+    assert manager.relabel == "hiro" and manager.her_kwargs == "auto" and model.her_options is None
+    assert not model.is_goal_env and WorkerConfig().hindsight_fraction == "auto"
+    assert manager == ManagerConfig() and worker == WorkerConfig(hindsight_fraction=0.0)
     # goal_dims/goal_range="auto" read the point-mass env's spec
     assert model.goal_dims.tolist() == [0, 1] and model.goal_range.tolist() == [2.0, 2.0]
 
@@ -354,7 +357,8 @@ def test_seeded_runs_are_reproducible(tiny_kwargs):
         ({"manager_kwargs": {"learning_rate": 0.0}}, ValueError, r"manager_kwargs\['learning_rate'\]=0.0"),
         ({"manager_kwargs": {"ent_coef": "sometimes"}}, ValueError, r"manager_kwargs\['ent_coef'\]='sometimes'"),
         ({"manager_kwargs": {"sliding_windows": 1}}, TypeError, r"manager_kwargs\['sliding_windows'\]=1: must be True"),
-        ({"manager_kwargs": {"relabel": "yes"}}, TypeError, r"manager_kwargs\['relabel'\]"),
+        ({"manager_kwargs": {"relabel": "yes"}}, ValueError, r"manager_kwargs\['relabel'\]='yes': must be 'hiro'.*'hac'"),
+        ({"manager_kwargs": {"relabel": 1}}, TypeError, r"manager_kwargs\['relabel'\]=1"),
         ({"manager_kwargs": {"relabel_samples": -1}}, ValueError, r"manager_kwargs\['relabel_samples'\]=-1"),
         ({"manager_kwargs": {"relabel_threshold": float("nan")}}, ValueError, r"manager_kwargs\['relabel_threshold'\]"),
         ({"ent_coef": -0.1}, ValueError, "ent_coef"),

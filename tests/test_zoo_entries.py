@@ -12,6 +12,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
+from gymnasium.wrappers import TimeLimit
+from stable_baselines3 import HerReplayBuffer
 
 from sb3_hier.common.demo_buffers import load_demonstrations
 from sb3_hier.common.demonstrations import collect_demonstrations
@@ -37,6 +39,9 @@ def test_zoo_entry_builds_and_trains(path, env_id):
     model_kwargs, run = cfg.resolve(algo, hyperparams, action_dim=action_dim)
     assert run["env_kwargs"] == probe_kwargs
     model_kwargs.update(learning_starts=STEPS // 2, buffer_size=1000, batch_size=8)
+    if model_kwargs.get("replay_buffer_class") is HerReplayBuffer:
+        # SB3's HerReplayBuffer samples finished episodes only: cut them short enough to end before training starts
+        env = TimeLimit(env, max_episode_steps=STEPS // 4)
     if algo.startswith("h"):
         model_kwargs["manager_kwargs"] = {**(model_kwargs.get("manager_kwargs") or {}), "batch_size": 2, "buffer_size": 100}
         if model_kwargs.get("goal_range", "auto") == "auto" and getattr(env.unwrapped, "goal_spec", None) is None:

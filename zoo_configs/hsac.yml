@@ -140,6 +140,10 @@ sb3_hier/PointMaze_MediumDense-v3:
     <<: *manager
     gradient_steps: -1          # HIRO's schedule: 90 % det. at 120k/155k/195k on seeds 0-2, 0.92 at 300k, at flat
                                       # SAC's wall time (per env step: 125k/not in 150k/75k at 2-3x the cost per step); benchmarks.md
+    her_kwargs: null            # as measured: without HER on the env goal, on by default for GoalEnvs since
+  worker_kwargs:
+    <<: *worker
+    hindsight_fraction: 0.0     # as measured (the GoalEnv default is 0.5; zoo_configs/her/hsac.yml runs both)
 
 sb3_hier/AntMaze_UMaze-v5:
   <<: *robotics_maze

@@ -10,10 +10,17 @@ cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
 # one torch thread per process; GOMP_SPINCOUNT keeps the idle OpenMP thread from spinning on the other core
 export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
-VARIANTS=${1:-hsac sac}
+# hsac as measured: without the GoalEnv hindsight that is on by default since (HER on the manager's env goal,
+# worker sub-goal hindsight); zoo_configs/her/ and goalenv_her.sh run the hierarchy with it
+HSAC='hsac=hsac:{"manager_kwargs": {"her_kwargs": null}, "worker_kwargs": {"hindsight_fraction": 0.0}}'
+read -r -a WANTED <<< "${1:-hsac sac}"
 [ $# -gt 0 ] && shift
 SEEDS=${*:-0 1 2}
+VARIANTS=()
+for variant in "${WANTED[@]}"; do
+  if [ "$variant" = hsac ]; then VARIANTS+=("$HSAC"); else VARIANTS+=("$variant"); fi
+done
 # shellcheck disable=SC2086
 python benchmarks/maze.py --env sb3_hier/PointMaze_MediumDense-v3 --env-kwargs '{"continuing_task": true}' \
-  --variants $VARIANTS --seeds $SEEDS --timesteps 150000 --eval-freq 5000 --eval-episodes 20 --net-arch 64 64 \
+  --variants "${VARIANTS[@]}" --seeds $SEEDS --timesteps 150000 --eval-freq 5000 --eval-episodes 20 --net-arch 64 64 \
   --out results/maze/pointmaze_medium_dense_150k --checkpoint-dir "$RUN_ROOT/maze/pointmaze_medium_dense_150k"

@@ -16,7 +16,9 @@ OUT=results/maze/pointmaze_medium_dense_600k
 CHECKPOINTS=$RUN_ROOT/maze/pointmaze_medium_dense_600k
 MAZE=(python benchmarks/maze.py --env sb3_hier/PointMaze_MediumDense-v3 --env-kwargs '{"continuing_task": true}'
       --eval-freq 5000 --eval-episodes 20 --net-arch 64 64)
-HIRO='hsac-hiro=hsac:{"manager_kwargs": {"gradient_steps": -1}}'
+# hsac as measured: without the GoalEnv hindsight that is on by default since (HER on the manager's env goal,
+# worker sub-goal hindsight); zoo_configs/her/ and goalenv_her.sh run the hierarchy with it
+HIRO='hsac-hiro=hsac:{"manager_kwargs": {"gradient_steps": -1, "her_kwargs": null}, "worker_kwargs": {"hindsight_fraction": 0.0}}'
 # shellcheck disable=SC2086
 "${MAZE[@]}" --variants sac --seeds $SEEDS --timesteps 600000 --jobs 2 --keep-buffers --out "$OUT" \
   --checkpoint-dir "$CHECKPOINTS"

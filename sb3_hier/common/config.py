@@ -12,7 +12,15 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+import numpy as np
+
+from sb3_hier.common.her import check_her_kwargs
 from sb3_hier.common.validation import check_bool, check_ent_coef, check_float, check_fraction, check_int
+
+#: ``manager_kwargs["relabel"]`` values: HIRO's off-policy correction, HAC's hindsight action (False: none)
+RELABEL_MODES = ("hiro", "hac")
+#: ``worker_kwargs["hindsight_fraction"] = "auto"`` on a GoalEnv (the value measured on the U-maze, docs/benchmarks.md)
+GOAL_ENV_HINDSIGHT_FRACTION = 0.5
 
 SelfConfig = TypeVar("SelfConfig", bound="_LevelConfig")
 
@@ -74,10 +82,17 @@ class ManagerConfig(_LevelConfig):
         c times more manager transitions from the same experience, each relabeled like any other).
     :param random_subgoal_steps: env steps during which sub-goals are drawn uniformly from the goal box while both
         levels already train, so the worker learns to reach goals everywhere first.
-    :param relabel: apply HIRO's off-policy correction to sampled manager transitions.
+    :param relabel: how the sub-goal of a sampled manager transition is relabeled: ``"hiro"`` (HIRO's off-policy
+        correction: the candidate goal under which the current worker most likely took the recorded actions; ``True``
+        is the same), ``"hac"`` (HAC's hindsight action: the change the worker reached, s_{t+k}[dims] − s_t[dims]
+        clipped to the goal range) or ``False`` (the goal the manager emitted).
     :param relabel_samples: Gaussian candidates around the achieved change (HIRO: 8, i.e. 10 candidates in all).
     :param relabel_threshold: relabel only when the stored goal's mean per-step log-likelihood of the recorded
         actions is below this (the seed paper's variant); ``None``: always take the argmax, as HIRO.
+    :param her_kwargs: hindsight on the env goal of a GoalEnv (:mod:`~sb3_hier.common.her`): ``"auto"`` (on, with SB3
+        ``HerReplayBuffer``'s defaults, when the env is a GoalEnv; off otherwise), ``None`` or ``False`` (off), or a
+        dict of ``HerReplayBuffer``'s options ``n_sampled_goal`` (4), ``goal_selection_strategy`` (``"future"``,
+        ``"final"`` or ``"episode"``) and ``copy_info_dict`` (False), which needs a GoalEnv.
     """
 
     argument = "manager_kwargs"
@@ -96,9 +111,10 @@ class ManagerConfig(_LevelConfig):
     reward_scale: float = 0.1
     sliding_windows: bool = False
     random_subgoal_steps: int = 0
-    relabel: bool = True
+    relabel: bool | str = "hiro"
     relabel_samples: int = 8
     relabel_threshold: float | None = None
+    her_kwargs: str | dict[str, Any] | None = "auto"
 
     def check(self) -> None:
         n = self.name
@@ -135,10 +151,28 @@ class ManagerConfig(_LevelConfig):
         self.reward_scale = check_float(n("reward_scale"), self.reward_scale)
         check_bool(n("sliding_windows"), self.sliding_windows)
         self.random_subgoal_steps = check_int(n("random_subgoal_steps"), self.random_subgoal_steps, minimum=0)
-        check_bool(n("relabel"), self.relabel)
+        self.relabel = check_relabel(n("relabel"), self.relabel)
         self.relabel_samples = check_int(n("relabel_samples"), self.relabel_samples, minimum=0)
         if self.relabel_threshold is not None:
             self.relabel_threshold = check_float(n("relabel_threshold"), self.relabel_threshold)
+        self.her_kwargs = check_her_kwargs(self.her_kwargs)
+
+
+def check_relabel(name: str, value: Any) -> str | bool:
+    """``manager_kwargs["relabel"]``: ``"hiro"`` (or ``True``), ``"hac"`` or ``False``, returned as ``"hiro"``,
+    ``"hac"`` or ``False``.
+
+    :param name: the option's name (for the message).
+    :param value: its value.
+    """
+    allowed = "'hiro' (or True: HIRO's off-policy correction), 'hac' (HAC's hindsight action) or False (none)"
+    if isinstance(value, (bool, np.bool_)):
+        return "hiro" if value else False
+    if not isinstance(value, str):
+        raise TypeError(f"{name}={value!r}: must be {allowed}")
+    if value.lower() not in RELABEL_MODES:
+        raise ValueError(f"{name}={value!r}: must be {allowed}")
+    return value.lower()
 
 
 @dataclass
@@ -151,7 +185,9 @@ class WorkerConfig(_LevelConfig):
         the env reward can solve a task on its own; check with ``sb3-hier evaluate`` whether the manager is used.
     :param hindsight_fraction: fraction of every worker minibatch replaced by hindsight transitions: a step of a
         stored segment relabeled with the change achieved at a later step of the same segment (HER's "future"
-        restricted to the segment, as HAC's hindsight goal transitions), in [0, 1).
+        restricted to the segment, as HAC's hindsight goal transitions), in [0, 1). ``"auto"``: 0.5 when the env is a
+        GoalEnv (hindsight at both levels, with ``manager_kwargs["her_kwargs"]``), 0.0 otherwise; the algorithm
+        replaces it by the number (:meth:`resolve_auto`).
     :param bootstraps_through_termination: the worker's TD target ignores the env's ``terminated`` (HIRO: its task,
         reach g, does not end with the env's episode); ``False`` cuts it there as flat SAC does.
     :param subgoal_tolerance: distance under which a sub-goal counts as reached in the logs
@@ -162,7 +198,7 @@ class WorkerConfig(_LevelConfig):
 
     intrinsic_reward_scale: float = 1.0
     env_reward_weight: float = 0.0
-    hindsight_fraction: float = 0.0
+    hindsight_fraction: float | str = "auto"
     bootstraps_through_termination: bool = True
     subgoal_tolerance: float | None = None
 
@@ -170,7 +206,20 @@ class WorkerConfig(_LevelConfig):
         n = self.name
         self.intrinsic_reward_scale = check_float(n("intrinsic_reward_scale"), self.intrinsic_reward_scale, minimum=0.0)
         self.env_reward_weight = check_float(n("env_reward_weight"), self.env_reward_weight)
-        self.hindsight_fraction = check_fraction(n("hindsight_fraction"), self.hindsight_fraction)
+        if not _is_auto(self.hindsight_fraction):
+            self.hindsight_fraction = check_fraction(n("hindsight_fraction"), self.hindsight_fraction, also="'auto'")
         check_bool(n("bootstraps_through_termination"), self.bootstraps_through_termination)
         if self.subgoal_tolerance is not None:
             self.subgoal_tolerance = check_float(n("subgoal_tolerance"), self.subgoal_tolerance, minimum=0.0, strict=True)
+
+    def resolve_auto(self, goal_env: bool) -> None:
+        """Replace ``hindsight_fraction="auto"`` by its value for this env: 0.5 on a GoalEnv, else 0.0.
+
+        :param goal_env: whether the env is a GoalEnv (:func:`~sb3_hier.common.her.detect_goal_env`).
+        """
+        if _is_auto(self.hindsight_fraction):
+            self.hindsight_fraction = GOAL_ENV_HINDSIGHT_FRACTION if goal_env else 0.0
+
+
+def _is_auto(value: Any) -> bool:
+    return isinstance(value, str) and value == "auto"

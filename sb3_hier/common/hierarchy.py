@@ -32,9 +32,10 @@ from stable_baselines3.common.utils import FloatSchedule, update_learning_rate
 from sb3_hier.common.buffers import ManagerSamples, ManagerSegmentBuffer, load_buffer_pair, save_buffer_pair
 from sb3_hier.common.config import ManagerConfig, WorkerConfig
 from sb3_hier.common.goals import GoalBox, find_goal_spec, resolve_goal_config
+from sb3_hier.common.her import GoalEnvLayout, HerOptions, detect_goal_env, relabel_env_goals, resolve_her_options
 from sb3_hier.common.hindsight import append_hindsight_rows, hindsight_row_count
 from sb3_hier.common.policies import SET_BY_ALGORITHM, HierarchicalPolicy, HierarchyState, worker_observation_space
-from sb3_hier.common.relabel import relabel_samples
+from sb3_hier.common.relabel import hindsight_action_goals, relabel_samples
 from sb3_hier.common.rollout import HierarchicalRollouts
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import TransitionBatch, level_optimizers, mean_logs, sac_update
@@ -45,6 +46,7 @@ from sb3_hier.common.validation import (
     check_policy_alias,
     check_policy_kwargs,
     check_spaces,
+    check_worker_buffer_class,
 )
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
@@ -64,6 +66,11 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
     replay_buffer: ReplayBuffer
     manager_buffer: ManagerSegmentBuffer
     goal_box: GoalBox
+    #: whether the env is a GoalEnv (:func:`~sb3_hier.common.her.detect_goal_env`), found at construction and saved
+    #: with the model (a model saved before it existed loads as False: it keeps the behaviour it was trained with)
+    is_goal_env: bool
+    #: the manager's hindsight on the env goal, from ``manager_kwargs["her_kwargs"]`` (None: off)
+    her_options: HerOptions | None
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {}  # type: ignore[misc]
 
     def __init__(
@@ -153,9 +160,20 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         for name in ("gamma", "tau"):
             check_float(name, getattr(self, name), minimum=0.0, maximum=1.0)
         check_bool("overlap_updates_with_env", self.overlap_updates_with_env)
-        ManagerConfig.from_kwargs(self.manager_kwargs)
+        check_worker_buffer_class(self.replay_buffer_class)
+        manager = ManagerConfig.from_kwargs(self.manager_kwargs)
         WorkerConfig.from_kwargs(self.worker_kwargs)
         check_policy_kwargs(self.policy_kwargs, SET_BY_ALGORITHM)
+        self.is_goal_env = detect_goal_env(self.observation_space, self.env)
+        her = resolve_her_options(manager.her_kwargs, self.is_goal_env)  # options for an env that is no GoalEnv: refused
+        if her is not None and self.overlap_updates_with_env:
+            # an overlapped round runs while the env processes compute the next step: a compute_reward call through
+            # the same pipe would read that step's answer
+            raise ValueError(
+                "overlap_updates_with_env=True with hindsight on the env goal (manager_kwargs['her_kwargs'], on by default "
+                "for GoalEnvs): HER calls the env's compute_reward during training, while the env computes the next "
+                "step. Set overlap_updates_with_env=False, or manager_kwargs['her_kwargs']=None"
+            )
         flat = FlatObservation(self.observation_space)
         # Dict-only forms of goal_dims ("auto" -> achieved_goal, key names) become flat indices; the rest is checked
         # on the flat space, the one the networks and buffers use
@@ -190,12 +208,17 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         #: the checked options of each level (from manager_kwargs and worker_kwargs)
         self.manager_config = ManagerConfig.from_kwargs(self.manager_kwargs)
         self.worker_config = WorkerConfig.from_kwargs(self.worker_kwargs)
+        self.is_goal_env = bool(getattr(self, "is_goal_env", False))
+        self.worker_config.resolve_auto(self.is_goal_env)
+        self.her_options = resolve_her_options(self.manager_config.her_kwargs, self.is_goal_env)
         self._setup_lr_schedule()
         self.manager_lr_schedule = FloatSchedule(self.manager_config.learning_rate)
         self.set_random_seed(self.seed)
         assert isinstance(self.action_space, spaces.Box)
         #: the flat view of the env's observations that the networks and both buffers use (identity for a Box)
         self._flat_obs = FlatObservation(self.observation_space)
+        #: where achieved_goal and desired_goal sit in the flat observation (None: no hindsight on the env goal)
+        self._goal_env_layout = GoalEnvLayout.from_flat(self._flat_obs) if self.her_options is not None else None
         if self.replay_buffer_class is None:
             self.replay_buffer_class = ReplayBuffer
         if self.replay_buffer is None:
@@ -216,7 +239,9 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             segment_length=self.manager_period,
             n_envs=self.n_envs,
             device=self.device,
+            keep_infos=self.her_options is not None and self.her_options.copy_info_dict,
         )
+        self.manager_buffer.env = self.env  # for the env's compute_reward (hindsight on the env goal)
         self.policy = self.policy_class(  # type: ignore[assignment]
             self.observation_space,
             self.action_space,
@@ -249,7 +274,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             self._worker_gradient_step(self._sample_worker_batch(batch_size), step) for step in range(gradient_steps)
         ]
         self._n_updates += gradient_steps
-        if self.worker_config.hindsight_fraction > 0:
+        if float(self.worker_config.hindsight_fraction) > 0:
             self.logger.record("train/worker_hindsight_rows", self._n_hindsight_rows(batch_size))
 
         # gradient_steps = -1: one manager update per manager transition collected since the last round (HIRO)
@@ -289,7 +314,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         raise NotImplementedError
 
     def _n_hindsight_rows(self, batch_size: int) -> int:
-        return hindsight_row_count(self.worker_config.hindsight_fraction, batch_size, self.manager_buffer.size())
+        return hindsight_row_count(float(self.worker_config.hindsight_fraction), batch_size, self.manager_buffer.size())
 
     def _sample_worker_batch(self, batch_size: int) -> ReplayBufferSamples:
         """A worker minibatch: ``batch_size`` rows of the worker buffer, of which ``hindsight_fraction`` are replaced
@@ -308,28 +333,48 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             gamma=self.gamma,
         )
 
-    def _sample_manager_rows(self, buffer: ManagerSegmentBuffer, n: int) -> ManagerSamples | None:
-        """``n`` manager transitions of ``buffer``: sliding windows or stored segments, per ``manager_kwargs``."""
+    def _sample_manager_rows(self, buffer: ManagerSegmentBuffer, n: int) -> tuple[ManagerSamples | None, int]:
+        """``n`` manager transitions of ``buffer``: sliding windows or stored segments, per ``manager_kwargs``, with
+        hindsight on the env goal for a share of the online ones (``her_kwargs``).
+
+        :return: the transitions (None for n = 0) and how many of them have a hindsight env goal.
+        """
         if n == 0:
-            return None
+            return None, 0
         if self.manager_config.sliding_windows:
             rows, offsets = buffer.sample_window_starts(n)
-            return buffer.get_windows(rows, offsets, self.goal_box.dims)
-        return buffer.get(buffer.sample_rows(n))  # the plain algorithm's batch and random draws
+            arrays = buffer.get_window_arrays(rows, offsets, self.goal_box.dims)
+        else:
+            rows = buffer.sample_rows(n)  # the plain algorithm's batch and random draws
+            offsets = np.zeros_like(rows)
+            arrays = buffer.get_arrays(rows)
+        n_her = 0
+        # demonstration windows (Box envs only) keep their goals; without HER nothing else is drawn or computed
+        if self.her_options is not None and buffer is self.manager_buffer:
+            assert self._goal_env_layout is not None
+            arrays, n_her = relabel_env_goals(
+                arrays, buffer, rows, offsets, self.her_options, self._goal_env_layout, self.manager_config.reward_scale
+            )
+        return buffer.to_tensors(arrays), n_her
 
     def _manager_gradient_step(self) -> dict[str, th.Tensor]:
         """Sample manager transitions, relabel their goals for the current worker, and take one SAC step."""
         manager, n_demos = self.manager_config, self.manager_buffer.n_demo_rows(self.manager_config.batch_size)
-        data = self._sample_manager_rows(self.manager_buffer, manager.batch_size - n_demos)
+        data, n_her = self._sample_manager_rows(self.manager_buffer, manager.batch_size - n_demos)
         if n_demos > 0:  # demonstration windows (load_demonstrations) after the online ones
-            demos = self._sample_manager_rows(self.manager_buffer.demos, n_demos)  # type: ignore[arg-type]
+            demos, _ = self._sample_manager_rows(self.manager_buffer.demos, n_demos)  # type: ignore[arg-type]
             assert demos is not None
             data = demos if data is None else ManagerSamples(*(th.cat(pair) for pair in zip(data, demos)))
         assert data is not None
         goals, logs = data.goals, {}
-        if manager.relabel:
+        if manager.relabel == "hiro":
             goals = relabel_samples(data, self.goal_box, self.policy.worker_log_likelihood, manager)
+        elif manager.relabel == "hac":
+            goals = hindsight_action_goals(data, self.goal_box)
+        if manager.relabel:
             logs["relabel_rate"] = (goals != data.goals).any(dim=1).float().mean()
+        if self.her_options is not None:
+            logs["her_rate"] = th.tensor(n_her / manager.batch_size)
         # The manager's SAC acts in [-1, 1]; goals are stored in goal units
         batch = TransitionBatch(
             data.observations, goals / self.policy.goal_range_t, data.next_observations, data.dones, data.rewards
@@ -374,6 +419,8 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             "worker_config",
             "_goal_rng",
             "_flat_obs",
+            "her_options",
+            "_goal_env_layout",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
@@ -403,6 +450,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         expected = {"obs_dim": self._flat_obs.dim, "goal_dim": self.goal_box.dim, "segment_length": self.manager_period}
         worker, manager = load_buffer_pair(path, {**expected, "n_envs": self.n_envs}, self.verbose)
         worker.device = manager.device = self.device
+        manager.env = self.env  # not pickled: the env of this model computes the hindsight rewards
         self.replay_buffer, self.manager_buffer = worker, manager
         # Segments left open in the file belong to episodes of the old env run: goals are drawn afresh for every env
         self._reset_training_goals()

@@ -9,6 +9,11 @@ worker's log-likelihood of the recorded low-level actions:
 over HIRO's 10 candidates (see :func:`sb3_hier.common.goals.candidate_goals`). The seed paper's variant relabels only
 when the stored goal explains the actions badly: when its mean per-step log-likelihood is below ``threshold``.
 All candidates × all c steps × the whole batch go through the worker in one forward pass.
+
+HAC's hindsight action transitions (Levy et al. 2019; ``manager_kwargs["relabel"] = "hac"``,
+:func:`hindsight_action_goals`) instead replace g_t by the change the worker did reach,
+clip(s_{t+k}[dims] − s_t[dims], ±goal_range): no worker pass, and the goal is right by construction for the
+transition's own next state, whatever the worker was.
 """
 
 from __future__ import annotations
@@ -140,3 +145,16 @@ def relabel_samples(
         n_samples=config.relabel_samples,
         threshold=config.relabel_threshold,
     ).goals
+
+
+def hindsight_action_goals(data: ManagerSamples, goal_box: GoalBox) -> th.Tensor:
+    """HAC's hindsight action: the sub-goal of each sampled manager transition replaced by the change the worker
+    reached over it, clip(s_{t+k}[dims] − s_t[dims], ±goal_range) (in goal units, like the stored goals).
+
+    :param data: the sampled manager transitions (stored segments or sliding windows).
+    :param goal_box: the goal box (dims and half-widths).
+    :return: ``(batch, goal_dim)`` goals.
+    """
+    dims, goal_range = goal_box.tensors(data.goals.device)
+    change = data.next_observations[:, dims] - data.observations[:, dims]
+    return th.maximum(th.minimum(change, goal_range), -goal_range)

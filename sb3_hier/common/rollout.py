@@ -52,6 +52,7 @@ class HierarchicalRollouts:
     _vec_normalize_env: Any
     _stats_window_size: int
     verbose: int
+    env: Any
 
     def _setup_rollouts(self) -> None:
         """The per-env training goals and the rollout statistics (called by ``_setup_model``)."""
@@ -82,12 +83,14 @@ class HierarchicalRollouts:
             )
         last_obs = self._last_obs
         result = super()._setup_learn(total_timesteps, callback, *args, **kwargs)  # type: ignore[misc]
+        self.manager_buffer.env = self.env  # hindsight rewards come from this env's compute_reward
         if self._last_obs is not last_obs:  # the env was reset: every env starts a fresh episode and a fresh goal
             self._reset_training_goals()
         return result
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
         super().set_env(env, force_reset)  # type: ignore[misc]
+        self.manager_buffer.env = self.env
         if force_reset:
             self._reset_training_goals()
 
@@ -186,7 +189,8 @@ class HierarchicalRollouts:
             infos,
         )
 
-        lengths = self.manager_buffer.record_step(obs, buffer_action, self.manager_config.reward_scale * np.asarray(reward))
+        scaled_reward = self.manager_config.reward_scale * np.asarray(reward)
+        lengths = self.manager_buffer.record_step(obs, buffer_action, scaled_reward, infos)
         tolerance = self.subgoal_tolerance()
         distance_left = np.linalg.norm(next_goals, axis=1)
         for i in np.flatnonzero(manager_decision_due(lengths, dones, self.manager_period)):

@@ -61,14 +61,15 @@ def check_float(
     return number
 
 
-def check_fraction(name: str, value: Any) -> float:
+def check_fraction(name: str, value: Any, also: str = "") -> float:
     """A float in [0, 1) (``bool`` and strings refused), returned as ``float``.
 
     :param name: the argument's name (for the message).
     :param value: its value.
+    :param also: another value the option takes, named in the message of a wrong kind (e.g. ``"'auto'"``).
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name}={value!r}: must be a float in [0, 1)")
+        raise TypeError(f"{name}={value!r}: must be a float in [0, 1)" + (f" or {also}" if also else ""))
     if not 0.0 <= float(value) < 1.0:  # also refuses NaN
         raise ValueError(f"{name}={value!r}: must be a float in [0, 1) (0: off; 1 would leave no real transition)")
     return float(value)
@@ -235,3 +236,21 @@ def check_finite_rows(what: str, values: np.ndarray, step: int, rows: np.ndarray
         "Nothing of this step was stored. Fix the env (SB3's VecCheckNan wrapper finds where it starts), or, for a "
         "sub-goal, lower the manager's learning rate: its networks have diverged."
     )
+
+
+def check_worker_buffer_class(buffer_class: Any) -> None:
+    """Refuse SB3's Dict buffers as the worker's ``replay_buffer_class`` (what an SB3 user passes on a GoalEnv:
+    ``HerReplayBuffer``), pointing to the hierarchy's own hindsight options.
+
+    :param buffer_class: the algorithm's ``replay_buffer_class`` (None: SB3's ``ReplayBuffer``).
+    """
+    from stable_baselines3.common.buffers import DictReplayBuffer
+
+    if isinstance(buffer_class, type) and issubclass(buffer_class, DictReplayBuffer):
+        raise ValueError(
+            f"replay_buffer_class={buffer_class.__name__}: the worker's buffer holds flat observation ⊕ sub-goal vectors, "
+            "so SB3's Dict buffers (HerReplayBuffer, DictReplayBuffer) do not fit. Hindsight at both levels is built in "
+            "and on by default for GoalEnvs: manager_kwargs['her_kwargs'] (the env goal, SB3's n_sampled_goal / "
+            "goal_selection_strategy) and worker_kwargs['hindsight_fraction'] (the sub-goals); leave replay_buffer_class "
+            "at None (SB3's ReplayBuffer)"
+        )

@@ -4,7 +4,8 @@ A ``zoo_configs/<algo>.yml`` file maps env ids (plus ``default``) to hyperparame
 constructor arguments of the algorithm plus rl-zoo3's own keys (``n_timesteps``, ``policy``, ``n_envs``,
 ``env_kwargs``, ``monitor_kwargs``, ``noise_type``/``noise_std``, ``normalize``). String values of
 ``policy_kwargs``/``monitor_kwargs`` are Python expressions such as ``"dict(net_arch=[256, 256])"``; here they are
-evaluated with no builtins except ``dict``/``list``/``tuple`` and the ``nn``/``th`` modules.
+evaluated with no builtins except ``dict``/``list``/``tuple`` and the ``nn``/``th`` modules. ``replay_buffer_class``
+names one of SB3's buffers (``HerReplayBuffer`` for flat SAC on a GoalEnv, as in rl-zoo3's ``FetchReach`` entries).
 """
 
 from __future__ import annotations
@@ -17,8 +18,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from stable_baselines3 import DDPG, SAC
+from stable_baselines3 import DDPG, SAC, HerReplayBuffer
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
@@ -51,6 +53,14 @@ CONFIG_DIRS = (Path(__file__).resolve().parents[1] / "zoo_configs", Path(__file_
 
 #: the folder of the default configs: the first of :data:`CONFIG_DIRS` that exists
 DEFAULT_CONFIG_DIR = next((d for d in CONFIG_DIRS if d.is_dir()), CONFIG_DIRS[-1])
+
+
+#: ``replay_buffer_class`` names a config may give (rl-zoo3 evaluates the same names in its own module)
+REPLAY_BUFFER_CLASSES: dict[str, type[ReplayBuffer]] = {
+    "HerReplayBuffer": HerReplayBuffer,
+    "DictReplayBuffer": DictReplayBuffer,
+    "ReplayBuffer": ReplayBuffer,
+}
 
 
 class ConfigError(ValueError):
@@ -319,6 +329,12 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
     for key in ("policy_kwargs", "replay_buffer_kwargs"):
         if key in hp:
             hp[key] = _evaluate_expression(key, hp[key])
+    if isinstance(hp.get("replay_buffer_class"), str):
+        name = hp["replay_buffer_class"]
+        if name not in REPLAY_BUFFER_CLASSES:
+            valid = _listing(REPLAY_BUFFER_CLASSES)
+            raise ConfigError(f"replay_buffer_class={name!r}: not one of SB3's buffers; valid: {valid}")
+        hp["replay_buffer_class"] = REPLAY_BUFFER_CLASSES[name]
     if isinstance(hp.get("train_freq"), list):
         hp["train_freq"] = tuple(hp["train_freq"])
     noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", None)

@@ -63,9 +63,10 @@ class HierarchicalSAC(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
         ``GOAL_RANGE_WARMUP_SEGMENTS`` × c steps.
     :param manager_period: the paper's c: env steps between two manager decisions (it also acts at episode start).
     :param manager_kwargs: the manager's options (:class:`~sb3_hier.common.config.ManagerConfig`), e.g.
-        ``dict(learning_rate=1e-3, gradient_steps=-1)``.
+        ``dict(learning_rate=1e-3, gradient_steps=-1)``. On a GoalEnv HER on the env goal is on by default
+        (``her_kwargs``, SB3 ``HerReplayBuffer``'s options; :mod:`sb3_hier.common.her`).
     :param worker_kwargs: the worker's reward and goal options (:class:`~sb3_hier.common.config.WorkerConfig`), e.g.
-        ``dict(env_reward_weight=1.0)``.
+        ``dict(env_reward_weight=1.0)``; on a GoalEnv its sub-goal hindsight is on by default (``hindsight_fraction``).
     :param overlap_updates_with_env: run each round of gradient steps while a ``SubprocVecEnv`` computes the next
         step (:mod:`sb3_hier.common.overlap`; speed only, each action one update stale).
     :param policy_kwargs: ``net_arch`` and ``activation_fn`` of both levels, ``manager_net_kwargs`` and
