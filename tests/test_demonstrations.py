@@ -370,3 +370,18 @@ def test_train_refuses_a_bad_demonstrations_entry(tmp_path):
 
     with pytest.raises(ConfigError, match="allowed"):
         train("sac", "sb3_hier/PandaLift-v0", out=tmp_path, timesteps=10, hparams=["demonstrations=dict(n=3)"])
+
+
+def test_action_margin_keeps_demo_actions_and_goals_inside_the_bounds(maze_env, tiny_kwargs):
+    episodes = maze_episodes(maze_env, 1)
+    episodes[0].actions[:5] = 1.0  # on the bound, as the expert's gripper command is
+    flat = SAC("MlpPolicy", maze_env, buffer_size=100)
+    load_demonstrations(flat, episodes, action_margin=0.05)
+    assert np.isclose(flat.replay_buffer.demos.actions[:23].max(), 0.95)
+    model = HierarchicalSAC("MlpPolicy", maze_env, **tiny_kwargs)
+    load_demonstrations(model, episodes, action_margin=0.05)
+    half = model.goal_box.half_range
+    assert np.all(np.abs(model.manager_buffer.demos.goals[:5]) <= 0.95 * half + 1e-6)
+    assert model.replay_buffer.demos.actions[:23].max() <= 0.95 + 1e-6
+    with pytest.raises(ValueError, match="action_margin"):
+        load_demonstrations(flat, episodes, action_margin=1.0)

@@ -7,10 +7,10 @@ hierarchies here:
   :class:`DemoReplayBuffer` (same online rows) holding the demo transitions (s, a, r, s', terminated) beside them.
 * **hierarchies**: both levels. The demo is cut into the manager's c-step windows from its first step; the
   manager's action at a window's start is the change the demo made over it, s_{t+k}[dims] − s_t[dims] clipped to the
-  goal range (HAC's hindsight action: the sub-goal that the demo reached), stored with the window as a manager
-  transition (reward: ``manager_kwargs["reward_scale"]`` × the window's env rewards) in the manager buffer's own
-  demo part. The worker's transitions carry that goal, moved with the state (g' = s + g − s'), and the worker's
-  reward of the algorithm (intrinsic reward, plus ``env_reward_weight`` × the env reward).
+  goal range, less ``action_margin`` (HAC's hindsight action: the sub-goal that the demo reached), stored with the
+  window as a manager transition (reward: ``manager_kwargs["reward_scale"]`` × the window's env rewards) in the
+  manager buffer's own demo part. The worker's transitions carry that goal, moved with the state (g' = s + g − s'),
+  and the worker's reward of the algorithm (intrinsic reward, plus ``env_reward_weight`` × the env reward).
 
 Each minibatch then holds ``round(demo_fraction × batch_size)`` demo rows and the rest online rows (RLPD's symmetric
 sampling is ``demo_fraction=0.5``; DDPGfD mixes them in one buffer). The demo rows live inside the buffers, so
@@ -172,6 +172,7 @@ def load_demonstrations(
     source: str | Path | list[Episode],
     demo_fraction: float = 0.25,
     max_episodes: int | None = None,
+    action_margin: float = 0.0,
 ) -> int:
     """Put demonstrations into ``model``'s replay buffers (both levels of a hierarchy; see the module docstring).
 
@@ -184,11 +185,18 @@ def load_demonstrations(
         model's env) or recorded episodes.
     :param demo_fraction: share of each minibatch (of each level) drawn from the demonstrations, in [0, 1).
     :param max_episodes: use at most this many episodes of a file.
+    :param action_margin: store the demo actions (and a hierarchy's hindsight sub-goals), scaled to [-1, 1], clipped
+        to [-1 + m, 1 - m]. A tanh-squashed policy never produces ±1 exactly, so demo actions on the bounds (the
+        scripted expert's gripper command, clipped noisy actions) pull its mean towards infinity, where its
+        log-likelihood and a learned entropy coefficient blow up; a margin keeps them reachable. 0: stored as recorded.
     :return: the number of demo transitions stored.
     """
     from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
 
     fraction = _check_fraction(demo_fraction)
+    if isinstance(action_margin, bool) or not isinstance(action_margin, (int, float)) or not 0.0 <= action_margin < 1.0:
+        raise ValueError(f"action_margin={action_margin!r}: must be a number in [0, 1) (scaled action units)")
+    bound = 1.0 - float(action_margin)
     if not isinstance(model.observation_space, spaces.Box) or not isinstance(model.action_space, spaces.Box):
         raise TypeError(
             f"load_demonstrations needs Box observation and action spaces; the model has {model.observation_space} "
@@ -201,10 +209,10 @@ def load_demonstrations(
     buffer = DemoReplayBuffer.from_buffer(replay_buffer, fraction)
     model.replay_buffer = buffer  # type: ignore[attr-defined]
     if isinstance(model, HierarchicalOffPolicyAlgorithm):
-        return _load_hierarchical(model, buffer, episodes, fraction)
+        return _load_hierarchical(model, buffer, episodes, fraction, bound)
     obs = np.concatenate([e.observations[:-1] for e in episodes])
     next_obs = np.concatenate([e.observations[1:] for e in episodes])
-    actions = model.policy.scale_action(np.concatenate([e.actions for e in episodes]))
+    actions = np.clip(model.policy.scale_action(np.concatenate([e.actions for e in episodes])), -bound, bound)
     terminated, truncated = _episode_ends(episodes)
     buffer.add_demonstrations(obs, next_obs, actions, np.concatenate([e.rewards for e in episodes]), terminated, truncated)
     return len(actions)
@@ -257,7 +265,7 @@ def _episode_ends(episodes: list[Episode]) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(terminated), np.concatenate(truncated)
 
 
-def _load_hierarchical(model: Any, buffer: DemoReplayBuffer, episodes: list[Episode], fraction: float) -> int:
+def _load_hierarchical(model: Any, buffer: DemoReplayBuffer, episodes: list[Episode], fraction: float, bound: float) -> int:
     """Both levels of a hierarchy: manager windows with hindsight goals, worker transitions that pursue them."""
     from sb3_hier.common.buffers import ManagerSegmentBuffer
 
@@ -275,11 +283,11 @@ def _load_hierarchical(model: Any, buffer: DemoReplayBuffer, episodes: list[Epis
     )  # fmt: skip
     rows: dict[str, list[np.ndarray]] = {k: [] for k in ("obs", "next_obs", "actions", "rewards", "terminated", "truncated")}
     for e in episodes:
-        s, actions, T = e.observations, model.policy.scale_action(e.actions), len(e)
+        s, actions, T = e.observations, np.clip(model.policy.scale_action(e.actions), -bound, bound), len(e)
         goals = np.zeros((T + 1, box.dim), dtype=np.float32)
         for t0 in range(0, T, c):
             k = min(c, T - t0)
-            goals[t0] = np.clip(s[t0 + k, dims] - s[t0, dims], -half_range, half_range)
+            goals[t0] = np.clip(s[t0 + k, dims] - s[t0, dims], -bound * half_range, bound * half_range)
             for t in range(t0, t0 + k):
                 goals[t + 1] = goal_transition(s[t : t + 1], goals[t : t + 1], s[t + 1 : t + 2], dims)[0]
             demos.start_segment(np.array([0]), s[t0 : t0 + 1], goals[t0 : t0 + 1])

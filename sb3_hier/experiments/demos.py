@@ -41,6 +41,8 @@ class DemoSettings:
     :param successful_only: keep only the episodes that end in success.
     :param bc_weight: weight of the Q-filtered behaviour-cloning loss
         (:class:`~sb3_hier.common.behaviour_cloning.BehaviourCloning`; 0: none).
+    :param action_margin: keep the stored demo actions this far inside the bounds
+        (:func:`~sb3_hier.common.demo_buffers.load_demonstrations`).
     """
 
     path: str | None = None
@@ -50,6 +52,7 @@ class DemoSettings:
     demo_fraction: float = 0.25
     successful_only: bool = False
     bc_weight: float = 0.0
+    action_margin: float = 0.0
 
     @classmethod
     def from_value(cls, value: Any) -> DemoSettings | None:
@@ -72,6 +75,8 @@ class DemoSettings:
             raise ValueError(f"demonstrations['action_noise']={settings.action_noise!r}: must be a number in [0, 1]")
         if not isinstance(settings.demo_fraction, (int, float)) or not 0 <= settings.demo_fraction < 1:
             raise ValueError(f"demonstrations['demo_fraction']={settings.demo_fraction!r}: must be a number in [0, 1)")
+        if not isinstance(settings.action_margin, (int, float)) or not 0 <= settings.action_margin < 1:
+            raise ValueError(f"demonstrations['action_margin']={settings.action_margin!r}: must be a number in [0, 1)")
         if isinstance(settings.bc_weight, bool) or not isinstance(settings.bc_weight, (int, float)) or settings.bc_weight < 0:
             raise ValueError(f"demonstrations['bc_weight']={settings.bc_weight!r}: must be a number >= 0")
         return settings
@@ -148,6 +153,8 @@ def add_to_model(model: Any, settings: DemoSettings, out: Path, env_id: str, env
             summary = record(
                 env_id, path, settings.episodes, env_kwargs, settings.action_noise, settings.seed, settings.successful_only
             )
-    summary["loaded_transitions"] = load_demonstrations(model, path, settings.demo_fraction, max_episodes=settings.episodes)
+    summary["loaded_transitions"] = load_demonstrations(
+        model, path, settings.demo_fraction, max_episodes=settings.episodes, action_margin=settings.action_margin
+    )
     summary["demo_fraction"] = settings.demo_fraction
     return summary
