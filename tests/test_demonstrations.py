@@ -266,6 +266,11 @@ def test_settings_refuse_unknown_keys_and_bad_values():
         DemoSettings.from_value({"episodes": 0})
     with pytest.raises(ValueError, match="bc_weight"):
         DemoSettings.from_value({"bc_weight": -1})
+    assert DemoSettings.from_value({"bc_weight": 1.0, "bc_q_filter": False}).callbacks()[0].q_filter is False
+    with pytest.raises(ValueError, match="bc_q_filter"):
+        DemoSettings.from_value({"bc_q_filter": "no"})
+    with pytest.raises(ValueError, match="action_margin"):
+        DemoSettings.from_value({"action_margin": 1.5})
 
 
 # ---------------------------------------------------------------- behaviour cloning

@@ -41,6 +41,7 @@ class DemoSettings:
     :param successful_only: keep only the episodes that end in success.
     :param bc_weight: weight of the Q-filtered behaviour-cloning loss
         (:class:`~sb3_hier.common.behaviour_cloning.BehaviourCloning`; 0: none).
+    :param bc_q_filter: apply the Q-filter to the behaviour cloning (False: clone every demo row).
     :param action_margin: keep the stored demo actions this far inside the bounds
         (:func:`~sb3_hier.common.demo_buffers.load_demonstrations`).
     """
@@ -52,6 +53,7 @@ class DemoSettings:
     demo_fraction: float = 0.25
     successful_only: bool = False
     bc_weight: float = 0.0
+    bc_q_filter: bool = True
     action_margin: float = 0.0
 
     @classmethod
@@ -75,6 +77,8 @@ class DemoSettings:
             raise ValueError(f"demonstrations['action_noise']={settings.action_noise!r}: must be a number in [0, 1]")
         if not isinstance(settings.demo_fraction, (int, float)) or not 0 <= settings.demo_fraction < 1:
             raise ValueError(f"demonstrations['demo_fraction']={settings.demo_fraction!r}: must be a number in [0, 1)")
+        if not isinstance(settings.bc_q_filter, bool):
+            raise ValueError(f"demonstrations['bc_q_filter']={settings.bc_q_filter!r}: must be True or False")
         if not isinstance(settings.action_margin, (int, float)) or not 0 <= settings.action_margin < 1:
             raise ValueError(f"demonstrations['action_margin']={settings.action_margin!r}: must be a number in [0, 1)")
         if isinstance(settings.bc_weight, bool) or not isinstance(settings.bc_weight, (int, float)) or settings.bc_weight < 0:
@@ -83,7 +87,7 @@ class DemoSettings:
 
     def callbacks(self) -> list[Any]:
         """The training callbacks these settings ask for (behaviour cloning when ``bc_weight > 0``)."""
-        return [BehaviourCloning(self.bc_weight)] if self.bc_weight > 0 else []
+        return [BehaviourCloning(self.bc_weight, q_filter=self.bc_q_filter)] if self.bc_weight > 0 else []
 
 
 def record(
