@@ -104,7 +104,7 @@ def test_goal_blocks_choose_the_sub_goal_and_reject_what_the_task_lacks() -> Non
         PandaEnv("Lift", horizon=5, goal_blocks=(("target_pos", 0.1),))
     with pytest.raises(ValueError, match="half_range must be a number > 0"):
         PandaEnv("Lift", horizon=5, goal_blocks=(("eef_pos", 0.0),))
-    with pytest.raises(TypeError, match="goal_blocks='eef_pos'"):
+    with pytest.raises(ValueError, match="goal_blocks='eef_pos'.*unknown preset.*object_centric"):
         PandaEnv("Lift", horizon=5, goal_blocks="eef_pos")
     with pytest.raises(ValueError, match="listed twice"):
         PandaEnv("Lift", horizon=5, goal_blocks=(("eef_pos", 0.1), ("eef_pos", 0.2)))
@@ -473,3 +473,19 @@ def test_subproc_vec_env_goal_spec_and_time_limit() -> None:
             assert info["TimeLimit.truncated"] is True and "terminal_observation" in info and "is_success" in info
     finally:
         vec.close()
+
+
+@pytest.mark.parametrize(
+    ("task", "relation"), [("Lift", "cube_pos"), ("PickPlace", "cube_to_target"), ("Stack", "cubeA_to_cubeB")]
+)
+def test_object_centric_goal_preset_addresses_the_objects_and_the_fingers(task, relation) -> None:
+    env = PandaEnv(task, horizon=5, controller="OSC_POSITION", goal_blocks="object_centric")
+    hand_to_object = "eef_to_cubeA" if task == "Stack" else "eef_to_cube"
+    expected = [*env.obs_indices(hand_to_object), *env.obs_indices(relation), *env.obs_indices("gripper_qpos")]
+    assert list(env.goal_spec.dims) == expected
+    assert env.goal_spec.ranges == (0.2,) * 6 + (0.04,) * 2
+    assert env.goal_spec.names[-2:] == ("gripper_qpos_0", "gripper_qpos_1")
+    hand = PandaEnv(task, horizon=5, controller="OSC_POSITION", goal_blocks="hand")
+    assert list(hand.goal_spec.dims) == list(hand.obs_indices("eef_pos")) and hand.goal_spec.ranges == (0.2,) * 3
+    env.close()
+    hand.close()

@@ -40,6 +40,7 @@ __all__ = [
     "ROBOT_BLOCKS",
     "TASK_BLOCKS",
     "GOAL_BLOCKS",
+    "GOAL_PRESETS",
     "PANDA_TORQUE_LIMITS",
     "HAND_BODY",
     "make_controller_config",
@@ -95,6 +96,20 @@ GOAL_BLOCKS: dict[str, tuple[tuple[str, float], ...]] = {
     "Lift": (("eef_pos", 0.1), ("cube_pos", 0.1)),
     "PickPlace": (("eef_pos", 0.1), ("cube_pos", 0.1)),
     "Stack": (("eef_pos", 0.1), ("cubeA_pos", 0.1)),
+}
+#: Named sub-goal spaces for ``goal_blocks="<name>"``, per task. ``"hand"``: the hand's displacement, ±0.2 m per
+#: c = 10 steps (what the Lift and Stack zoo entries use). ``"object_centric"``: relations to the objects, so that a
+#: sub-goal reads "approach the cube", "move the cube towards the target / onto cube B", "close the gripper": the
+#: hand-to-object vector, the object-to-target (or cube A-to-cube B) vector, ±0.2 m, and the two finger positions,
+#: ±0.04 m (a finger's whole travel). A relative sub-goal asks for a change of these vectors.
+GOAL_PRESETS: dict[str, dict[str, tuple[tuple[str, float], ...]]] = {
+    "hand": {task: (("eef_pos", 0.2),) for task in ("Reach", "Lift", "PickPlace", "Stack")},
+    "object_centric": {
+        "Reach": (("eef_to_target", 0.2),),
+        "Lift": (("eef_to_cube", 0.2), ("cube_pos", 0.2), ("gripper_qpos", 0.04)),
+        "PickPlace": (("eef_to_cube", 0.2), ("cube_to_target", 0.2), ("gripper_qpos", 0.04)),
+        "Stack": (("eef_to_cubeA", 0.2), ("cubeA_to_cubeB", 0.2), ("gripper_qpos", 0.04)),
+    },
 }
 _AXES = ("x", "y", "z")
 
@@ -245,7 +260,8 @@ class PandaEnv(gym.Env):
         physics substep (robosuite builds :func:`cached_limits_controller_class` from the config's ``"type"``);
         bit-identical results.
     :param goal_blocks: the sub-goal's observation blocks and their half-ranges in metres, e.g.
-        ``(("eef_pos", 0.2),)``: what ``goal_dims="auto"``/``goal_range="auto"`` of the hierarchies read from
+        ``(("eef_pos", 0.2),)``, or the name of a preset of :data:`GOAL_PRESETS` (``"hand"``,
+        ``"object_centric"``): what ``goal_dims="auto"``/``goal_range="auto"`` of the hierarchies read from
         :attr:`goal_spec`. ``None`` (default): the task's :data:`GOAL_BLOCKS`.
     """
 
@@ -269,7 +285,7 @@ class PandaEnv(gym.Env):
         render_size: tuple[int, int] = (256, 256),
         task_kwargs: dict[str, Any] | None = None,
         cache_action_limits: bool = True,
-        goal_blocks: Sequence[tuple[str, float]] | None = None,
+        goal_blocks: str | Sequence[tuple[str, float]] | None = None,
     ) -> None:
         if task not in TASKS:
             raise ValueError(f"task={task!r}: expected one of {list(TASKS)}")
@@ -353,11 +369,18 @@ class PandaEnv(gym.Env):
         dims: list[int] = []
         ranges: list[float] = []
         names: list[str] = []
+        if isinstance(goal_blocks, str):
+            if goal_blocks not in GOAL_PRESETS:
+                raise ValueError(
+                    f"goal_blocks={goal_blocks!r}: unknown preset; expected one of {list(GOAL_PRESETS)} or "
+                    "(block, half_range) pairs"
+                )
+            goal_blocks = GOAL_PRESETS[goal_blocks][task]
         for block, half_range in self._check_goal_blocks(goal_blocks) if goal_blocks is not None else GOAL_BLOCKS[task]:
             b0, b1 = self.obs_layout[block]
             dims += list(range(b0, b1))
             ranges += [half_range] * (b1 - b0)
-            names += [f"{block}_{_AXES[i]}" for i in range(b1 - b0)]
+            names += [f"{block}_{_AXES[i] if b1 - b0 == 3 else i}" for i in range(b1 - b0)]
         self.goal_spec = GoalSpec(dims=tuple(dims), ranges=tuple(ranges), names=tuple(names))
         self._t = 0
 
