@@ -700,6 +700,17 @@ class ManagerSegmentBuffer:
         )
 
 
+#: the per-row arrays that index other rows, serials or episode steps (-1 = none)
+_INDEX_ARRAYS = (
+    "next_row",
+    "row_serials",
+    "next_serials",
+    "episode_steps",
+    "episode_first_rows",
+    "episode_first_serials",
+    "episode_last_steps",
+    "episode_envs",
+)
 #: the per-row arrays of :class:`ManagerSegmentBuffer` (first dimension: the ring's rows)
 _ROW_ARRAYS = (
     "observations",
@@ -712,31 +723,11 @@ _ROW_ARRAYS = (
     "segment_actions",
     "segment_lengths",
     "segment_rewards",
-    "next_row",
-    "row_serials",
-    "next_serials",
-    "episode_steps",
-    "episode_first_rows",
-    "episode_first_serials",
-    "episode_last_steps",
-    "episode_envs",
+    *_INDEX_ARRAYS,
     "segment_infos",
 )
-#: what the rows of a grown ring hold before they are written (rows, serials and steps: -1 = none; infos: None)
-_FILL: dict[str, Any] = {
-    name: -1
-    for name in (
-        "next_row",
-        "row_serials",
-        "next_serials",
-        "episode_steps",
-        "episode_first_rows",
-        "episode_first_serials",
-        "episode_last_steps",
-        "episode_envs",
-    )
-}
-_FILL["segment_infos"] = None
+#: what the rows of a grown ring hold before they are written (indices: -1 = none; infos: None)
+_FILL: dict[str, Any] = {**{name: -1 for name in _INDEX_ARRAYS}, "segment_infos": None}
 
 
 def _chronological_rows(pos: int, full: bool, size: int) -> np.ndarray:

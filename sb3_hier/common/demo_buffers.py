@@ -304,11 +304,10 @@ def _load_hierarchical(model: Any, buffer: DemoReplayBuffer, episodes: list[Epis
         rows["next_obs"].append(model.policy.worker_input_np(s[1:], next_goals))
         rows["actions"].append(actions)
         rows["rewards"].append(reward.astype(np.float32))
-        last = np.zeros(T, dtype=bool)
-        last[-1] = True
-        ends_terminal = last & e.terminated
-        rows["terminated"].append(ends_terminal & (not worker.bootstraps_through_termination))
-        rows["truncated"].append(last & ~ends_terminal)
+        terminated, truncated = _episode_ends([e])
+        # HIRO's worker bootstraps through the env's termination: its target then ends only at the time limit
+        rows["terminated"].append(terminated & (not worker.bootstraps_through_termination))
+        rows["truncated"].append(truncated)
     buffer.add_demonstrations(*(np.concatenate(rows[k]) for k in rows))
     model.manager_buffer.add_demonstrations(demos, fraction)
     return sum(len(e) for e in episodes)
