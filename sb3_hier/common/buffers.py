@@ -7,21 +7,14 @@ ends), so this buffer keeps the pending segment of each env separately and appen
 A row holds HIRO's high-level transition (s_t, g_t, R, s_{t+k}, done) plus the recorded segment
 s_t … s_{t+k−1} and a_t … a_{t+k−1} (k ≤ c), which the off-policy correction replays under candidate goals.
 
-For ``manager_sliding_windows`` a row also keeps the segment's per-step (scaled) env rewards and a link to the same
-env's next segment of the same episode, so that :meth:`ManagerSegmentBuffer.get_windows` can build, at sample time,
-the manager transition of a window of the same length that starts at any env step of the segment, not only at the
-manager's decision (see its docstring for the equations).
-
-For hindsight on the env's goal (``manager_kwargs["her_kwargs"]``, :mod:`~sb3_hier.common.her`) a row also knows its
-episode: the env step at which it starts (counted from the episode's first step), the episode's first row, its env
-and, once the episode has ended, its last step. :meth:`ManagerSegmentBuffer.episode_states` reads the state of any
-later step of the same episode from them (following ``next_row``), as SB3's ``HerReplayBuffer`` reads a later achieved
-goal. The buffer holds the training env (``env``, not pickled) for the env's ``compute_reward``.
+Reading the stored segments lives beside the storage: sliding windows that start at any env step
+(:mod:`~sb3_hier.common.manager_windows`) and episode reads for hindsight on the env's goal
+(:mod:`~sb3_hier.common.episode_lookup`). The batch types are in :mod:`~sb3_hier.common.manager_samples`.
 """
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import torch as th
@@ -29,48 +22,15 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_hier.common.goals import goal_transition
+from sb3_hier.common.episode_lookup import EpisodeLookupMixin
+from sb3_hier.common.manager_samples import ManagerArrays, ManagerSamples
+from sb3_hier.common.manager_windows import SlidingWindowsMixin
 from sb3_hier.common.validation import check_int
 
-
-class ManagerSamples(NamedTuple):
-    """A batch of manager transitions (torch tensors on the buffer's device).
-
-    :param observations: s_t, ``(batch, obs_dim)``.
-    :param goals: the goals the manager emitted, in goal units, ``(batch, goal_dim)``.
-    :param next_observations: s_{t+k}, ``(batch, obs_dim)``.
-    :param dones: 1 where the episode terminated inside the segment (not on a time-limit truncation), ``(batch, 1)``.
-    :param rewards: manager rewards (scaled sums of env rewards), ``(batch, 1)``.
-    :param segment_observations: s_t … s_{t+c−1} (zero-padded past the segment's length), ``(batch, c, obs_dim)``.
-    :param segment_actions: the worker's scaled actions a_t … a_{t+c−1}, ``(batch, c, action_dim)``.
-    :param segment_mask: 1 for the steps that belong to the segment, ``(batch, c)``.
-    """
-
-    observations: th.Tensor
-    goals: th.Tensor
-    next_observations: th.Tensor
-    dones: th.Tensor
-    rewards: th.Tensor
-    segment_observations: th.Tensor
-    segment_actions: th.Tensor
-    segment_mask: th.Tensor
+__all__ = ["ManagerArrays", "ManagerSamples", "ManagerSegmentBuffer", "load_buffer_pair", "save_buffer_pair"]
 
 
-class ManagerArrays(NamedTuple):
-    """The fields of :class:`ManagerSamples` as numpy arrays, before they become tensors (hindsight on the env goal
-    edits observations and rewards here, on the host). ``dones`` are already without time-limit truncations."""
-
-    observations: np.ndarray
-    goals: np.ndarray
-    next_observations: np.ndarray
-    dones: np.ndarray
-    rewards: np.ndarray
-    segment_observations: np.ndarray
-    segment_actions: np.ndarray
-    segment_mask: np.ndarray
-
-
-class ManagerSegmentBuffer:
+class ManagerSegmentBuffer(EpisodeLookupMixin, SlidingWindowsMixin):
     """Ring buffer of manager transitions, with per-env pending segments.
 
     Use: :meth:`start_segment` when the manager of env ``i`` emits a goal, :meth:`record_step` after each env step
@@ -471,233 +431,6 @@ class ManagerSegmentBuffer:
         """A batch of numpy fields as tensors on the buffer's device (``dones`` and ``rewards`` as columns)."""
         data = arrays._replace(dones=arrays.dones.reshape(-1, 1), rewards=arrays.rewards.reshape(-1, 1))
         return ManagerSamples(*(th.as_tensor(x, device=self.device) for x in data))
-
-    # ------------------------------------------------------------------ episodes (hindsight on the env goal)
-    def episode_known(self, rows: np.ndarray) -> np.ndarray:
-        """Whether each row knows its episode (False for rows of a buffer pickled before the bookkeeping existed).
-
-        :param rows: row indices.
-        """
-        return self.episode_first_serials[np.asarray(rows, dtype=np.int64)] >= 0
-
-    def episode_last_step(self, rows: np.ndarray) -> np.ndarray:
-        """The step T of the latest stored state of each row's episode: its last one once it has ended, else the end of
-        its latest stored segment (an episode still running).
-
-        :param rows: row indices (of rows that know their episode).
-        """
-        rows = np.asarray(rows, dtype=np.int64)
-        last = self.episode_last_steps[rows].copy()
-        running = last < 0
-        last[running] = self._episode_step[self.episode_envs[rows[running]]]
-        return last
-
-    def episode_start_intact(self, rows: np.ndarray) -> np.ndarray:
-        """Whether each row's episode still has its first segment stored (the ring overwrites oldest rows first, so
-        then it has every segment up to its latest one).
-
-        :param rows: row indices (of rows that know their episode).
-        """
-        rows = np.asarray(rows, dtype=np.int64)
-        first = self.episode_first_rows[rows]
-        return (first >= 0) & (self.row_serials[np.maximum(first, 0)] == self.episode_first_serials[rows])
-
-    def episode_states(self, start_rows: np.ndarray, steps: np.ndarray) -> np.ndarray:
-        """The flat state of each episode at env step ``steps``, found from ``start_rows`` along ``next_row``.
-
-        A segment at row r starting at episode step t_r holds the states s_{t_r} … s_{t_r+k_r−1} and, as its next
-        observation, s_{t_r+k_r}; the state of step τ (the one reached after τ env steps) lies in the row with
-        t_r < τ ≤ t_r + k_r. Rows later in an episode are newer, so the ring has not overwritten them while
-        ``start_rows`` are stored.
-
-        :param start_rows: rows to start from (each step must lie after its start: t_r < τ).
-        :param steps: episode steps τ, at most the episode's latest stored step (:meth:`episode_last_step`).
-        :return: ``(n, obs_dim)`` states.
-        :raises ValueError: a step outside (t_r, T] of its start row.
-        """
-        rows = np.asarray(start_rows, dtype=np.int64).copy()
-        steps = np.asarray(steps, dtype=np.int64)
-        if np.any(steps <= self.episode_steps[rows]) or np.any(steps > self.episode_last_step(rows)):
-            raise ValueError("steps: every step τ must lie in (t, T] of its row's episode (after its start, stored)")
-        # walk forward one segment at a time where τ lies past the row's end (at most the episode's segment count)
-        beyond = steps > self.episode_steps[rows] + self.segment_lengths[rows]
-        while beyond.any():
-            nxt = self.next_rows(rows[beyond])
-            if np.any(nxt < 0):  # cannot happen while the bookkeeping holds; refuse rather than read another episode
-                raise RuntimeError("episode_states: a later segment of a stored episode is missing from the buffer")
-            rows[beyond] = nxt
-            beyond = steps > self.episode_steps[rows] + self.segment_lengths[rows]
-        offset = steps - self.episode_steps[rows]  # in [1, k_r]: k_r is the row's next observation
-        inside = offset < self.segment_lengths[rows]
-        within = self.segment_observations[rows, np.minimum(offset, self.segment_length - 1)]
-        return np.where(inside[:, None], within, self.next_observations[rows])
-
-    def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray, infos: Any) -> np.ndarray:
-        """The env's own ``compute_reward(achieved_goal, desired_goal, infos)``, vectorised, in its first sub-env (as
-        SB3's ``HerReplayBuffer`` computes it).
-
-        :param achieved_goal: ``(n, goal_size)``.
-        :param desired_goal: ``(n, goal_size)``.
-        :param infos: ``n`` info dicts.
-        :return: ``(n,)`` float32 rewards.
-        :raises RuntimeError: when no env is set (a buffer unpickled and not yet given to a model).
-        """
-        if self.env is None:
-            raise RuntimeError(
-                "the manager buffer has no env to compute hindsight rewards with: load it into a model with "
-                "model.load_replay_buffer(...) (the model gives it its env), or set buffer.env = vec_env"
-            )
-        rewards = self.env.env_method("compute_reward", achieved_goal, desired_goal, infos, indices=[0])[0]
-        return np.asarray(rewards, dtype=np.float32).reshape(len(achieved_goal))
-
-    # ------------------------------------------------------------------ sliding windows (manager_sliding_windows)
-    def next_rows(self, rows: np.ndarray) -> np.ndarray:
-        """The row of the same env's next segment in the same episode, for each of ``rows``.
-
-        :param rows: row indices.
-        :return: int64 rows, -1 where there is none: the episode ended at the row's end, the env was reset
-            (:meth:`reset_pending`), the next segment is not stored yet, or the ring has overwritten it.
-        """
-        rows = np.asarray(rows, dtype=np.int64)
-        q = self.next_row[rows]
-        # a link holds only while its row still holds the segment it was made for (FIFO overwrites the older row p
-        # first, so this only guards against a change of that order)
-        valid = (q >= 0) & (self.row_serials[np.maximum(q, 0)] == self.next_serials[rows])
-        return np.where(valid, q, -1)
-
-    def sample_windows(self, batch_size: int, goal_dims: np.ndarray) -> ManagerSamples:
-        """Sample ``batch_size`` manager transitions of windows that start at any env step (:meth:`get_windows`).
-
-        A row p is drawn uniformly (as :meth:`sample` does) and an offset j uniformly in [0, k_p), both from numpy's
-        global generator (seeded by SB3's ``set_random_seed``). Rows of a buffer saved before per-step rewards were
-        stored get j = 0.
-
-        :param batch_size: number of transitions.
-        :param goal_dims: goal dims into the observation.
-        """
-        rows, offsets = self.sample_window_starts(batch_size)
-        return self.get_windows(rows, offsets, goal_dims)
-
-    def sample_window_starts(self, batch_size: int) -> tuple[np.ndarray, np.ndarray]:
-        """The rows and offsets :meth:`sample_windows` draws.
-
-        :param batch_size: number of windows.
-        :return: rows and offsets, ``(batch_size,)`` each.
-        """
-        rows = self.sample_rows(batch_size)
-        offsets = np.random.randint(0, self.segment_lengths[rows])
-        return rows, np.where(self.row_serials[rows] >= 0, offsets, 0)
-
-    def get_windows(self, rows: np.ndarray, offsets: np.ndarray, goal_dims: np.ndarray) -> ManagerSamples:
-        """The manager transitions of the windows that start ``offsets`` steps into the segments at ``rows``, as
-        tensors (:meth:`get_window_arrays`).
-
-        :param rows: row indices p, ``(n,)``.
-        :param offsets: offsets j, ``0 <= j < k_p``, ``(n,)``.
-        :param goal_dims: goal dims into the observation.
-        """
-        return self.to_tensors(self.get_window_arrays(rows, offsets, goal_dims))
-
-    def _window_steps(self, rows: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Where each step of the windows at (``rows``, offsets ``j``) is stored.
-
-        :return: ``(q, k_q, mask, src_row, src_step)``: the linked next rows (``rows`` where there is none) and their
-            lengths (0 where there is none), the mask of the window's steps ``(n, c)``, and the row and step each of
-            them is read from ``(n, c)``.
-        """
-        k, c = self.segment_lengths[rows], self.segment_length
-        q = self.next_rows(rows)
-        linked = q >= 0
-        q = np.where(linked, q, rows)  # any valid index where there is no q: its steps are never read then
-        k_q = np.where(linked, self.segment_lengths[q], 0)
-        m = np.minimum(j, k_q)  # steps the window takes from q
-        tail = k - j  # steps it takes from p
-        steps = np.arange(c)[None, :]
-        in_p = steps < tail[:, None]
-        mask = steps < (tail + m)[:, None]
-        src_row = np.where(in_p, rows[:, None], q[:, None])
-        src_step = np.where(mask, np.where(in_p, j[:, None] + steps, steps - tail[:, None]), 0)
-        return q, k_q, mask, src_row, src_step
-
-    def window_infos(self, rows: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-        """The info dict of every step of the windows at (``rows``, ``offsets``), ``{}`` where none was kept.
-
-        :param rows: row indices p, ``(n,)``.
-        :param offsets: offsets j (0: the stored segment), ``(n,)``.
-        :return: ``(n, c)`` object array (``{}`` past each window's length too).
-        """
-        rows, j = np.asarray(rows, dtype=np.int64), np.asarray(offsets, dtype=np.int64)
-        out = np.empty((len(rows), self.segment_length), dtype=object)
-        _, _, mask, src_row, src_step = self._window_steps(rows, j)
-        stored = None if self.segment_infos is None else self.segment_infos[src_row, src_step]
-        for (i, s), inside in np.ndenumerate(mask):
-            info = stored[i, s] if stored is not None and inside else None
-            out[i, s] = {} if info is None else info
-        return out
-
-    def get_window_arrays(self, rows: np.ndarray, offsets: np.ndarray, goal_dims: np.ndarray) -> ManagerArrays:
-        """The manager transitions of the windows that start ``offsets`` steps into the segments at ``rows``.
-
-        Row p holds s_t … s_{t+k−1} (k = k_p); the window at offset j covers the k steps t+j … t+j+k−1: steps
-        j … k−1 of p, then the first m = min(j, k_q) steps of the same env's next segment q in the same episode
-        (m = 0 when there is none: the episode ended at p's end, the env was reset, or the ring overwrote q; the
-        window is then cut at p's end, as a segment is cut at an episode end). With L = k − j + m steps:
-
-        * s = s_{t+j}; next observation = the one after the window's last step: s_{t+k} (m = 0), q's next
-          observation (m = k_q: the window reaches q's end) or q's step m;
-        * R = Σ of the window's per-step rewards (each already × ``manager_reward_scale``, as the stored sums);
-        * done / timeout = those of the row whose end the window reaches (p when m = 0, q when m = k_q), else 0;
-        * g = g_p + s_t[dims] − s_{t+j}[dims]: HIRO's goal transition applied j times from p's decision (it
-          telescopes), i.e. the goal the worker was pursuing at the window's first step. A re-plan always opens a
-          new segment, so within p nothing else changed the worker's goal;
-        * segment observations / actions / mask = the window's L steps, zero-padded to c.
-
-        j = 0 returns row p exactly as :meth:`get` does. For j > 0 the steps taken from q were acted under q's goal,
-        not under g's continuation: the off-policy correction, which relabels every sampled manager transition, picks
-        the goal that best explains the whole window under the current worker.
-
-        :param rows: row indices p, ``(n,)``.
-        :param offsets: offsets j, ``0 <= j < k_p``, ``(n,)``.
-        :param goal_dims: goal dims into the observation.
-        :raises ValueError: an offset outside [0, k_p), or j > 0 on a row loaded without per-step rewards.
-        """
-        rows, j = np.asarray(rows, dtype=np.int64), np.asarray(offsets, dtype=np.int64)
-        dims = np.asarray(goal_dims, dtype=np.int64)
-        k = self.segment_lengths[rows]
-        if np.any(j < 0) or np.any(j >= k):
-            raise ValueError("offsets: every offset j must lie in [0, k) of its segment")
-        if np.any((j > 0) & (self.row_serials[rows] < 0)):
-            raise ValueError("offsets: rows loaded from a buffer saved without per-step rewards only allow j = 0")
-        q, k_q, mask, src_row, src_step = self._window_steps(rows, j)
-        m = np.minimum(j, k_q)  # steps the window takes from q
-
-        def window(array: np.ndarray) -> np.ndarray:
-            # the window's steps gathered from p and q, zero past its length L
-            gathered = array[src_row, src_step]
-            keep = mask.reshape(mask.shape + (1,) * (gathered.ndim - 2))
-            return np.where(keep, gathered, 0.0).astype(np.float32)
-
-        start = j == 0  # the stored transition itself, bit for bit (no float round trip through sums and goals)
-        seg_obs = window(self.segment_observations)
-        obs = np.where(start[:, None], self.observations[rows], seg_obs[:, 0])
-        goals = self.goals[rows]
-        goals = np.where(start[:, None], goals, goal_transition(self.observations[rows], goals, seg_obs[:, 0], dims))
-        rewards = np.where(start, self.rewards[rows], window(self.segment_rewards).sum(axis=1))
-        reaches_q_end = (m > 0) & (m == k_q)
-        inside_q = (m > 0) & (m < k_q)
-        end = np.where(reaches_q_end, q, rows)  # the row whose end the window reaches (unless inside_q)
-        next_obs = np.where(inside_q[:, None], self.segment_observations[q, m], self.next_observations[end])
-        ended = np.where(inside_q, 0.0, self.dones[end] * (1.0 - self.timeouts[end]))
-        return ManagerArrays(
-            obs.astype(np.float32),
-            goals.astype(np.float32),
-            next_obs.astype(np.float32),
-            ended.astype(np.float32),
-            rewards.astype(np.float32),
-            seg_obs,
-            window(self.segment_actions),
-            mask.astype(np.float32),
-        )
 
 
 #: the per-row arrays that index other rows, serials or episode steps (-1 = none)
