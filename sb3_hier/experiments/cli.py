@@ -199,6 +199,7 @@ def cmd_plot_subgoals(args: argparse.Namespace) -> int:
         env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
         drift=args.drift,
         title=args.title,
+        view=args.view,
     )
     for row in res["summary"]:
         print(json.dumps(row))
@@ -328,6 +329,9 @@ def add_commands(sub: Any) -> None:
                    help="deterministic: both levels; stochastic-manager: sampled sub-goals, deterministic worker; "
                    "stochastic: both sample")  # fmt: skip
     g.add_argument("--drift", action="store_true", help="also draw the target held at every step")
+    g.add_argument("--view", default="auto", choices=["auto", "plane", "timeline"],
+                   help="plane: the first two goal dims as a map; timeline: every goal dim against time over the task's "
+                   "phases (approach, grasp, lift, ...); auto: timeline on Panda envs, plane otherwise")  # fmt: skip
     g.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
     g.add_argument("--title", default=None, help="first title line (default: env id, mode, c)")
     g.add_argument("--out", default=None, help="PNG file (default: subgoals.png in the run folder / next to the zip)")

@@ -28,6 +28,7 @@ import torch as th
 
 from sb3_hier.common.extras import require
 from sb3_hier.common.policies import HierarchicalPolicy
+from sb3_hier.envs.phases import phase_names, task_phase
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import make_env
 
@@ -45,6 +46,8 @@ HIERARCHICAL_ALGOS = ("hddpg", "hsac")
 Rectangle = tuple[float, float, float, float]
 
 DEFAULT_FILE = "subgoals.png"
+#: ``--view``: the plane of the first two goal dims, every goal dim against time, or the one that fits the env
+VIEWS = ("auto", "plane", "timeline")
 
 
 @dataclass
@@ -65,6 +68,9 @@ class SubgoalEpisode:
     :param mode: one of :data:`MODES`.
     :param manager_period: the model's c.
     :param goal_dims: the observation indices of the goal dims.
+    :param phases: for Panda envs, the task phase at steps ``0 … T`` as indices into ``phase_names``
+        (:func:`sb3_hier.envs.phases.task_phase`), ``(T + 1,)``; None for other envs.
+    :param phase_names: the task's phases, in order (empty for other envs).
     """
 
     positions: np.ndarray
@@ -80,6 +86,8 @@ class SubgoalEpisode:
     mode: str
     manager_period: int
     goal_dims: np.ndarray
+    phases: np.ndarray | None = None
+    phase_names: tuple[str, ...] = ()
 
     @property
     def length(self) -> int:
@@ -212,9 +220,13 @@ def record_episode(model: Any, env: gym.Env, seed: int = 10_000, mode: str = "de
     worker_det, manager_det = check_mode(mode)
     policy = hierarchical_policy(model)
     positions, decisions, relative, targets, held, actions, rewards = [], [], [], [], [], [], []
+    names = _phase_names(env)
+    phases: list[int] = []
     with _seeded_torch(seed, policy.device):
         obs, _ = env.reset(seed=seed)
         goal = env_goal(env)
+        if names:
+            phases.append(task_phase(env))
         state, start = None, np.array([True])
         done, success, t = False, False, 0
         while not done:
@@ -231,6 +243,8 @@ def record_episode(model: Any, env: gym.Env, seed: int = 10_000, mode: str = "de
             obs, reward, terminated, truncated, info = env.step(action)
             start = np.array([False])
             rewards.append(float(reward))
+            if names:
+                phases.append(task_phase(env))
             success = success or bool(info.get("is_success", False))
             done = bool(terminated or truncated)
             t += 1
@@ -250,7 +264,17 @@ def record_episode(model: Any, env: gym.Env, seed: int = 10_000, mode: str = "de
         mode=mode,
         manager_period=policy.manager_period,
         goal_dims=policy.goal_box.dims.copy(),
+        phases=np.asarray(phases, dtype=np.int64) if names else None,
+        phase_names=names,
     )
+
+
+def _phase_names(env: gym.Env) -> tuple[str, ...]:
+    """The task phases of a Panda env (:data:`sb3_hier.envs.phases.PHASES`); empty for any other env."""
+    try:
+        return phase_names(env)
+    except TypeError:
+        return ()
 
 
 def record_episodes(
@@ -428,6 +452,7 @@ def plot_subgoals(
     drift: bool = False,
     title: str | None = None,
     model: Any = None,
+    view: str = "auto",
 ) -> dict[str, Any]:
     """Load a model, record seeded evaluation episodes on its env and write the sub-goal picture.
 
@@ -442,16 +467,22 @@ def plot_subgoals(
     :param drift: also draw the target held at every step.
     :param title: first title line (default: env id, mode, c).
     :param model: an already loaded model (skips loading).
+    :param view: ``"plane"`` (the first two goal dims as a map, :func:`plot_subgoal_episodes`), ``"timeline"`` (every
+        goal dim against time over the task's phases, :func:`~sb3_hier.experiments.subgoal_timeline.plot_subgoal_timeline`)
+        or ``"auto"``: the timeline on Panda envs and for a single goal dim, the plane otherwise.
     :return: ``png`` (the file), ``episodes`` (:class:`SubgoalEpisode` list) and ``summary`` (one dict each).
     :raises ConfigError: on an unknown env id, a flat or unknown algorithm (sac, ddpg), or when the env is unknown
         for a bare zip.
-    :raises ValueError: on ``episodes < 1`` or an unknown mode.
+    :raises ValueError: on ``episodes < 1``, an unknown mode or view.
     :raises TypeError: for a flat ``model`` passed in.
     """
     from sb3_hier.experiments.evaluate import load_model, run_info
+    from sb3_hier.experiments.subgoal_timeline import plot_subgoal_timeline
 
     if episodes < 1:
         raise ValueError(f"--episodes {episodes}: must be >= 1")
+    if view not in VIEWS:
+        raise ValueError(f"--view {view!r}: expected one of {', '.join(VIEWS)}")
     check_mode(mode)
     if model is None:
         name = algo or run_info(path)["algo"]
@@ -471,7 +502,12 @@ def plot_subgoals(
     e = make_env(env_id, {**info["env_kwargs"], **(env_kwargs or {})})
     try:
         recorded = record_episodes(model, e, episodes, seed, mode)
-        png = plot_subgoal_episodes(recorded, target, env_id, maze_walls(e), e, drift, title)
+        if view == "auto":
+            view = "timeline" if recorded[0].phases is not None or recorded[0].positions.shape[1] < 2 else "plane"
+        if view == "timeline":
+            png = plot_subgoal_timeline(recorded, target, env_id, e, title)
+        else:
+            png = plot_subgoal_episodes(recorded, target, env_id, maze_walls(e), e, drift, title)
     finally:
         e.close()
     return {"png": png, "episodes": recorded, "summary": [ep.summary() for ep in recorded]}
@@ -481,6 +517,7 @@ __all__ = [
     "HIERARCHICAL_ALGOS",
     "MODES",
     "SubgoalEpisode",
+    "VIEWS",
     "env_goal",
     "maze_walls",
     "plot_subgoal_episodes",
