@@ -18,7 +18,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hier import HierarchicalSAC
 from sb3_hier.__main__ import main
-from sb3_hier.common.ablation import MODES, format_ablation, hierarchy_verdict, manager_ablation
+from sb3_hier.common.ablation import DEFAULT_MODES, format_ablation, hierarchy_verdict, manager_ablation
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.common.goals import GoalSpec, goal_transition
 from sb3_hier.experiments.evaluate import ABLATION_COLUMNS
@@ -145,6 +145,29 @@ def test_frozen_mode_re_issues_the_first_decision_every_period(monkeypatch, umaz
     assert umaze_model.policy.manager_goal is manager_goal  # the spy is back after the ablation
 
 
+def test_held_mode_keeps_the_first_target_for_the_whole_episode(monkeypatch, umaze_model):
+    calls: list[int] = []
+    own = umaze_model.policy.manager_goal
+
+    def manager_goal(obs, deterministic=False):
+        calls.append(obs.shape[0])
+        return own(obs, deterministic)
+
+    monkeypatch.setattr(umaze_model.policy, "manager_goal", manager_goal)
+    row, held, rec = run_mode(monkeypatch, umaze_model, "held")
+    assert calls == [1, 1] and row["mode"] == "held"
+    _, frozen, _ = run_mode(monkeypatch, umaze_model, "frozen")
+    for g, f, obs in zip(held, frozen, rec.episodes):
+        target = obs[0][DIMS] + g[0]
+        # at every step, decisions included, the worker is asked for the same absolute target
+        np.testing.assert_allclose(np.stack(obs[:-1])[:, DIMS] + g, np.broadcast_to(target, g.shape), atol=1e-5)
+        np.testing.assert_allclose(g[0], f[0], atol=1e-6)  # the manager's own first goal, as in "frozen"
+        assert not np.allclose(decisions(g)[1:], decisions(f)[1:])  # "frozen" re-issues g_0, "held" keeps s_0 + g_0
+    verdict_rows = [{"mode": "manager", "success_rate": 1.0}, {"mode": "held", "success_rate": 1.0},
+                    {"mode": "zero", "success_rate": 0.0}]  # fmt: skip
+    assert hierarchy_verdict(verdict_rows).used  # a held target is not an ablation of the goals
+
+
 def test_random_mode_draws_reproducible_goals_from_the_goal_box(monkeypatch, umaze_model):
     half = umaze_model.policy.goal_box.half_range
     row, goals, rec = run_mode(monkeypatch, umaze_model, "random", episodes=3)
@@ -171,7 +194,7 @@ def test_manager_mode_is_evaluate_success_on_the_same_episodes(umaze_model):
     assert row["success_rate"] == ref["success_rate"] and row["mean_length"] == ref["mean_length"]
     assert row["mean_return"] == ref["mean_return"]
     rows = manager_ablation(umaze_model, env, 3, seed=123)
-    assert [r["mode"] for r in rows] == list(MODES)
+    assert [r["mode"] for r in rows] == list(DEFAULT_MODES)
     assert rows[0] == row
     assert len({r["mean_return"] for r in rows}) == 4  # the ablations change what the worker does
     assert all(r["tolerance"] == pytest.approx(umaze_model.subgoal_tolerance()) for r in rows)
@@ -343,7 +366,7 @@ def test_cli_prints_the_table_and_writes_the_csv(umaze_run, tmp_path, capsys):
     columns = ["mode", "success_rate", "mean_return", "subgoal_attainment", "subgoal_remaining", "tolerance", "episodes",
                "deterministic"]  # fmt: skip
     assert reader.fieldnames == ABLATION_COLUMNS == columns
-    assert [r["mode"] for r in rows] == list(MODES)
+    assert [r["mode"] for r in rows] == list(DEFAULT_MODES)
     assert all(r["episodes"] == "2" and r["deterministic"] == "True" for r in rows)
     model = HierarchicalSAC.load(umaze_run / "model.zip")
     # the run's env kwargs (horizon 30): the manager row is evaluate_success on that env

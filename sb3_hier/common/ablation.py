@@ -39,7 +39,11 @@ MODES: dict[str, str] = {
     "zero": "a zero sub-goal: 'stay where you are'",
     "random": "a sub-goal drawn uniformly from the goal box (seeded)",
     "frozen": "the manager's first sub-goal of the episode, re-issued at every later decision",
+    "held": "the manager's first target s + g kept for the whole episode: the manager never re-plans",
 }
+#: the modes :func:`manager_ablation` runs unless told otherwise (``"held"`` asks another question: does re-planning
+#: matter, e.g. after a push; ``sb3-hier robustness --manager frozen`` runs it)
+DEFAULT_MODES = ("manager", "zero", "random", "frozen")
 
 #: the smallest drop in success rate, from the manager's sub-goals to the best ablation, that counts as "the
 #: hierarchy is used". With 50 episodes per mode the standard error of a difference of two success rates is at most
@@ -94,7 +98,7 @@ class _AblatedGoals:
     """What ``predict`` gets instead of the manager's goals in one mode; :meth:`start_episode` before each episode.
 
     :param policy: the hierarchical policy.
-    :param mode: ``"zero"``, ``"random"`` or ``"frozen"``.
+    :param mode: ``"zero"``, ``"random"``, ``"frozen"`` or ``"held"``.
     :param manager_goal: the policy's own ``manager_goal`` (the frozen mode's first decision).
     :param seed: the seed of the first episode (the random mode's goals of episode k come from ``seed + k``).
     """
@@ -104,12 +108,16 @@ class _AblatedGoals:
         self.manager_goal = manager_goal
         self.seed = seed
         self.half_range = policy.goal_box.half_range.astype(np.float32)
+        self.dims = th.as_tensor(policy.goal_box.dims, dtype=th.long)
         self.rng = np.random.default_rng()
         self.frozen: th.Tensor | None = None
+        #: the absolute target s_0[dims] + g_0 of the episode's first decision ("held")
+        self.target: th.Tensor | None = None
 
     def start_episode(self, k: int) -> None:
         self.rng = np.random.default_rng([self.seed + k, _RANDOM_GOALS_STREAM])
         self.frozen = None
+        self.target = None
 
     def __call__(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:
         n, dim = obs.shape[0], self.half_range.shape[0]
@@ -118,6 +126,11 @@ class _AblatedGoals:
         if self.mode == "random":
             goals = self.rng.uniform(-self.half_range, self.half_range, size=(n, dim)).astype(np.float32)
             return th.as_tensor(goals, device=obs.device)
+        if self.mode == "held":  # the first decision's target, asked for again from wherever the state is now
+            position = obs[:, self.dims.to(obs.device)]
+            if self.target is None:
+                self.target = (position + self.manager_goal(obs, deterministic)).detach().clone()
+            return (self.target - position).detach()
         if self.frozen is None:  # "frozen": the episode's first decision is the manager's, every later one repeats it
             self.frozen = self.manager_goal(obs, deterministic).detach().clone()
         return self.frozen.expand(n, -1).clone()
@@ -139,6 +152,50 @@ def _manager_goals_replaced(policy: HierarchicalPolicy, goals: GoalFn | None) ->
             del attributes["manager_goal"]
         else:
             attributes["manager_goal"] = own
+
+
+class AblatedManager:
+    """A model whose ``predict`` acts with the sub-goals of one ablation mode, for any evaluation loop that calls
+    ``predict(obs, state, episode_start, deterministic)`` on one env (e.g.
+    :func:`~sb3_hier.common.evaluation.evaluate_success`), so that the perturbed evaluations of ``sb3-hier
+    robustness --manager frozen`` (mode ``"held"``) run the same code as :func:`manager_ablation`.
+
+    An episode starts where ``state`` is ``None`` or ``episode_start`` is true. As in :func:`manager_ablation`, the
+    ``"frozen"`` mode re-issues the episode's first decision of the manager at every later decision (between
+    decisions the goal still follows g' = s + g − s' inside ``predict``), ``"held"`` keeps its target s_0 + g_0, and
+    the ``"random"`` mode draws episode k's goals (k counted from 0 by this object) from a generator seeded with
+    ``seed + k``. ``"manager"`` is the model as is.
+
+    :param model: a HierarchicalSAC or HierarchicalDDPG (or its policy).
+    :param mode: one of :data:`MODES`.
+    :param seed: the seed of the first episode (only the ``"random"`` mode uses it).
+    :raises TypeError: for a flat model.
+    :raises ValueError: for an unknown mode.
+    """
+
+    def __init__(self, model: Any, mode: str, seed: int = 10_000) -> None:
+        self.model = model
+        self.policy = hierarchical_policy_of(model)
+        (self.mode,) = _check_modes((mode,))
+        self.goals = None if mode == "manager" else _AblatedGoals(self.policy, mode, self.policy.manager_goal, seed)
+        self.episodes = 0
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+        **kwargs: Any,
+    ) -> tuple[np.ndarray, Any]:
+        """``model.predict`` with the manager's decisions replaced as the mode prescribes (same signature)."""
+        starts = state is None or (episode_start is not None and bool(np.asarray(episode_start).any()))
+        if starts and self.goals is not None:
+            self.goals.start_episode(self.episodes)
+            self.episodes += 1
+        with _manager_goals_replaced(self.policy, self.goals):
+            return self.model.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic,
+                                      **kwargs)  # fmt: skip
 
 
 @contextlib.contextmanager
@@ -229,7 +286,7 @@ def manager_ablation(
     n_episodes: int = 50,
     seed: int = 10_000,
     deterministic: bool = True,
-    modes: Sequence[str] = tuple(MODES),
+    modes: Sequence[str] = DEFAULT_MODES,
     tolerance: float | None = None,
 ) -> list[dict[str, Any]]:
     """Success, return and sub-goal attainment of the same worker under the manager's and under ablated sub-goals.
@@ -243,7 +300,9 @@ def manager_ablation(
     * ``"zero"``: a zero relative goal, "stay where you are";
     * ``"random"``: goals drawn uniformly from the goal box, episode k's from a generator seeded with ``seed + k``;
     * ``"frozen"``: the manager decides at the episode start only; every later decision re-issues that relative goal
-      (the same change asked for every c steps).
+      (the same change asked for every c steps);
+    * ``"held"`` (not run by default): the manager decides at the episode start only and the worker keeps pursuing
+      that absolute target s_0 + g_0 to the end, as if the manager never acted again.
 
     A window is the c steps (fewer at the episode's end) from one decision to the next. Sub-goal attainment is the
     share of windows whose end state is within ``tolerance`` of the target, i.e. ‖g'‖ ≤ ε for the goal g' still asked
@@ -318,7 +377,8 @@ class HierarchyVerdict:
 def hierarchy_verdict(rows: Sequence[dict[str, Any]], threshold: float = VERDICT_THRESHOLD) -> HierarchyVerdict:
     """Whether the worker uses the manager's sub-goals, from the rows of :func:`manager_ablation`.
 
-    ``used = success(manager) − max(success of the ablations) >= threshold``. Otherwise the worker succeeds without
+    ``used = success(manager) − max(success of the ablations) >= threshold`` (zero, random, frozen; a ``"held"`` row
+    is not an ablation of the goals). Otherwise the worker succeeds without
     the manager ("not hierarchical") when an ablation succeeds in at least ``threshold`` of the episodes, and the
     comparison is inconclusive when nothing does (train longer or evaluate more episodes).
 
@@ -330,7 +390,8 @@ def hierarchy_verdict(rows: Sequence[dict[str, Any]], threshold: float = VERDICT
     if not 0 < threshold <= 1:
         raise ValueError(f"threshold={threshold!r}: must lie in (0, 1] (a difference of success rates)")
     success = {str(r["mode"]): float(r["success_rate"]) for r in rows}
-    ablations = {m: s for m, s in success.items() if m != "manager"}
+    # "held" keeps the manager's own first target: it asks whether re-planning matters, not whether the goals do
+    ablations = {m: s for m, s in success.items() if m not in ("manager", "held")}
     if "manager" not in success or not ablations:
         raise ValueError(
             f"rows of modes {list(success)}: the verdict needs the 'manager' row and at least one of zero, random, frozen"
@@ -371,7 +432,9 @@ def format_ablation(rows: Sequence[dict[str, Any]]) -> str:
 
 
 __all__ = [
+    "DEFAULT_MODES",
     "MODES",
+    "AblatedManager",
     "VERDICT_THRESHOLD",
     "HierarchyVerdict",
     "format_ablation",

@@ -43,6 +43,7 @@ __all__ = [
     "GOAL_PRESETS",
     "PANDA_TORQUE_LIMITS",
     "HAND_BODY",
+    "OBJECT_ATTRIBUTES",
     "make_controller_config",
     "CACHED_LIMITS_CONTROLLER",
     "cached_limits_controller_class",
@@ -57,6 +58,10 @@ CONTROLLERS: dict[str, int] = {"JOINT_TORQUE": 8, "OSC_POSE": 7, "OSC_POSITION":
 PANDA_TORQUE_LIMITS: tuple[float, ...] = (80.0, 80.0, 80.0, 80.0, 80.0, 12.0, 12.0)
 #: The body the force disturbance pushes (the hand, parent of both fingers).
 HAND_BODY = "robot0_right_hand"
+#: The attribute of the robosuite task holding the manipulated object, whose ``root_body`` is the MuJoCo body that
+#: ``ForceDisturbance(body="object")`` pushes (Lift, PickPlace: ``cube_main``; Stack: cube A, ``cubeA_main``). Reach
+#: has no object.
+OBJECT_ATTRIBUTES: dict[str, str] = {"Lift": "cube", "PickPlace": "cube", "Stack": "cubeA"}
 
 #: Observation blocks every task starts with: (block name, robosuite observable, size). Quaternions are (x, y, z, w).
 ROBOT_BLOCKS: tuple[tuple[str, str, int], ...] = (
@@ -413,6 +418,20 @@ class PandaEnv(gym.Env):
     def sim(self) -> Any:
         """The *current* robosuite ``MjSim`` (a hard reset replaces it: do not cache it across resets)."""
         return self._env.sim
+
+    @property
+    def object_body(self) -> str:
+        """The MuJoCo body of the task's manipulated object (Lift, PickPlace: the cube; Stack: cube A).
+
+        Read from the robosuite object (its ``root_body``), so it is the name the model really uses.
+
+        :raises ValueError: for a task without an object (Reach).
+        """
+        attribute = OBJECT_ATTRIBUTES.get(self.task)
+        if attribute is None:
+            with_object = ", ".join(OBJECT_ATTRIBUTES)
+            raise ValueError(f"task {self.task!r} has no manipulated object (tasks with one: {with_object})")
+        return str(getattr(self._env, attribute).root_body)
 
     @property
     def observable_keys(self) -> tuple[str, ...]:

@@ -22,7 +22,10 @@ import numpy as np
 
 from sb3_hier.envs.panda import HAND_BODY
 
-__all__ = ["ForceDisturbance", "SensorNoise", "FrictionRandomization"]
+__all__ = ["ForceDisturbance", "SensorNoise", "FrictionRandomization", "PUSH_BODY_ALIASES", "resolve_push_body"]
+
+#: the names ``ForceDisturbance(body=...)`` takes besides a MuJoCo body name: the Panda hand and the task's object
+PUSH_BODY_ALIASES: tuple[str, ...] = ("hand", "object")
 
 # Distinct SeedSequence spawn keys, so reset(seed=s) gives each wrapper its own stream, unrelated to the env's
 # default_rng(s) and to each other.
@@ -43,6 +46,40 @@ def _sim_of(env: gym.Env) -> Any:
     return sim
 
 
+def resolve_push_body(env: gym.Env, body: str, argument: str = "body") -> str:
+    """The MuJoCo body a push named ``body`` acts on: ``"hand"`` (:data:`~sb3_hier.envs.panda.HAND_BODY`),
+    ``"object"`` (the task's manipulated object, :attr:`PandaEnv.object_body <sb3_hier.envs.panda.PandaEnv.object_body>`)
+    or a body name of the env's MuJoCo model.
+
+    :param env: a PandaEnv or a wrapper chain over one.
+    :param body: ``"hand"``, ``"object"`` or a MuJoCo body name.
+    :param argument: how the caller names the argument in errors (``"--push-body"`` on the command line).
+    :return: the MuJoCo body name.
+    :raises ValueError: for ``"object"`` on a task without an object (Reach), or a name the model does not have; the
+        message lists the allowed values.
+    """
+    # "--push-body 'x'" on the command line, "body='x'" in Python, as the other errors of each
+    given = f"{argument} {body!r}" if argument.startswith("--") else f"{argument}={body!r}"
+    if not isinstance(body, str) or not body:
+        raise ValueError(f"{given}: expected one of {', '.join(PUSH_BODY_ALIASES)} or a MuJoCo body name")
+    sim = _sim_of(env)
+    names = [str(sim.model.body_id2name(i)) for i in range(int(sim.model.nbody))]
+    if body == "hand":
+        return HAND_BODY
+    if body == "object":
+        try:
+            return str(env.unwrapped.object_body)  # type: ignore[attr-defined]
+        except (AttributeError, ValueError) as e:
+            why = str(e) if isinstance(e, ValueError) else f"{type(env.unwrapped).__name__} has no manipulated object"
+            raise ValueError(f"{given}: {why}; allowed here: 'hand' or a body of the model: {', '.join(names)}") from None
+    if body not in names:
+        raise ValueError(
+            f"{given}: no such body in the MuJoCo model; expected 'hand', 'object' (the task's manipulated object) or a "
+            f"body of the model: {', '.join(names)}"
+        )
+    return body
+
+
 def _check_probability(name: str, value: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= float(value) <= 1.0:
         raise ValueError(f"{name}={value!r}: must be a probability in [0, 1]")
@@ -56,7 +93,8 @@ def _check_int(name: str, value: int, minimum: int) -> int:
 
 
 class ForceDisturbance(gym.Wrapper):
-    """Push a body (default: the Panda hand) with a force of fixed magnitude in a random direction.
+    """Push a body (default: the Panda hand; ``body="object"``: the task's object) with a force of fixed magnitude in
+    a random direction.
 
     Pushes are applied through ``sim.data.xfrc_applied`` (world frame, at the body's centre of mass), which MuJoCo
     keeps through all physics substeps of a control step. At each step with no push active and the cool-down over,
@@ -70,7 +108,8 @@ class ForceDisturbance(gym.Wrapper):
     :param probability: chance per eligible step that a push starts.
     :param duration: control steps a push lasts (1 step = 1 / control_freq s).
     :param interval: minimum steps between the end of one push and the start of the next.
-    :param body: MuJoCo body to push.
+    :param body: MuJoCo body to push, or ``"hand"`` / ``"object"`` (the task's manipulated object: the cube of Lift
+        and PickPlace, cube A of Stack), see :func:`resolve_push_body`.
     :param seed: seed of the wrapper's generator until the next ``reset(seed=...)``.
     """
 
@@ -93,12 +132,7 @@ class ForceDisturbance(gym.Wrapper):
         self.probability = _check_probability("probability", probability)
         self.duration = _check_int("duration", duration, 1)
         self.interval = _check_int("interval", interval, 0)
-        self.body = body
-        sim = _sim_of(env)
-        try:
-            sim.model.body_name2id(body)
-        except Exception as e:
-            raise ValueError(f"body={body!r}: no such body in the MuJoCo model") from e
+        self.body = resolve_push_body(env, body)  # "hand" / "object" become the MuJoCo body names
         self._rng = _rng(seed, _FORCE_KEY)
         self._sim: Any = None
         self._body_id = -1

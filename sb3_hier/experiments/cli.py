@@ -166,9 +166,13 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.robustness import robustness
 
     _threads(args)
+    if args.stochastic and args.modes is not None:
+        raise ValueError(f"--stochastic is short for --modes stochastic: drop it or --modes {' '.join(args.modes)}")
     res = robustness(args.runs, args.out, args.force, args.episodes, args.seed, not args.stochastic,
                      _kv(args.env_kwarg, "--env-kwarg"), verbose=True, noises=args.noise, frictions=args.friction,
-                     expert=args.expert)  # fmt: skip
+                     expert=args.expert, push_bodies=args.push_body, modes=args.modes, managers=args.manager,
+                     until_below=args.until_below, force_step=args.force_step, max_force=args.max_force,
+                     noise_step=args.noise_step, max_noise=args.max_noise)  # fmt: skip
     print(res["markdown"])
     print("written " + ", ".join(map(str, res["files"])))
     return 0
@@ -291,23 +295,40 @@ def add_commands(sub: Any) -> None:
     e.set_defaults(func=cmd_evaluate)
 
     r = sub.add_parser("robustness", help="Table 2: success %% per algorithm and perturbation, mean and 95%% CI over seeds",
-                       description="Table 2: every run in every column (force levels, then sensor-noise stds and "
-                       "friction ranges at 0 N) on the same seeded episodes; mean and 95% CI over seeds. Per-run results "
-                       "are cached in each run's robustness.json.")  # fmt: skip
+                       description="Table 2: every run in every column (force levels on each push body, then "
+                       "sensor-noise stds and friction ranges at 0 N) on the same seeded episodes; mean and 95% CI over "
+                       "seeds. Per-run results are cached in each run's robustness.json. Sweeps (--force-step/--max-force, "
+                       "--noise-step/--max-noise, --until-below) add magnitudes to the breaking point; the half-success "
+                       "magnitudes go to robustness_summary.csv, the curves to robustness_<dimension>.png.")  # fmt: skip
     r.add_argument("runs", nargs="+", help="run folders or sweep roots")
     r.add_argument("--out", required=True, help="folder for robustness.csv / robustness.md / robustness_runs.csv")
-    r.add_argument("--force", type=float, nargs="+", default=[0.0, 5.0, 10.0, 15.0], metavar="N",
-                   help="ForceDisturbance magnitudes in N, one column each (default: 0 5 10 15)")  # fmt: skip
+    r.add_argument("--force", type=float, nargs="+", default=None, metavar="N",
+                   help="ForceDisturbance magnitudes (N), a column each (default 0 5 10 15; 0 with --force-step)")  # fmt: skip
     r.add_argument("--noise", type=float, nargs="+", default=[], metavar="STD",
                    help="SensorNoise stds on every observation entry, one column each at 0 N, e.g. 0.01 0.05")  # fmt: skip
     r.add_argument("--friction", nargs="+", default=[], metavar="LOW-HIGH",
                    help="FrictionRandomization scale ranges, 0 < LOW <= HIGH, a column each at 0 N, e.g. 0.5-1.5")  # fmt: skip
+    r.add_argument("--push-body", nargs="+", default=["hand"], metavar="BODY",
+                   help="what the forces push: hand (default), object (Lift/PickPlace: the cube, Stack: cube A) or a "
+                   "MuJoCo body name; several give a force column (and sweep) each")  # fmt: skip
+    r.add_argument("--modes", nargs="+", default=None, metavar="MODE",
+                   help="action modes, deterministic and/or stochastic (default: deterministic)")  # fmt: skip
+    r.add_argument("--manager", nargs="+", default=["replan"], metavar="SETTING",
+                   help="hsac/hddpg: replan (default, the manager decides every manager period) and/or frozen (the "
+                   "episode's first sub-goal is kept); flat runs are evaluated as replan")  # fmt: skip
+    r.add_argument("--until-below", type=float, default=None, metavar="FRACTION",
+                   help="stop each sweep at the first magnitude where the best algorithm's mean success (expert "
+                   "excluded) is below FRACTION, in (0, 1)")  # fmt: skip
+    r.add_argument("--force-step", type=float, default=None, metavar="N", help="force sweep: 0, N, 2 N, …, --max-force")
+    r.add_argument("--max-force", type=float, default=None, metavar="N", help="the force sweep's largest magnitude (N)")
+    r.add_argument("--noise-step", type=float, default=None, metavar="STD", help="noise sweep: 0, STD, 2 STD, …, --max-noise")
+    r.add_argument("--max-noise", type=float, default=None, metavar="STD", help="the noise sweep's largest std")
     r.add_argument("--expert", action="store_true",
                    help="add a row for the scripted expert (ScriptedExpert) on the env and env kwargs of each env's "
                    "first run, same episodes, every column; skipped with a note for non-Panda envs")  # fmt: skip
     r.add_argument("--episodes", type=int, default=10, help="episodes per run and column")
     r.add_argument("--seed", type=int, default=10_000, help="seed of the first episode (episode k: SEED + k)")
-    r.add_argument("--stochastic", action="store_true", help="sample the runs' actions instead of the deterministic ones")
+    r.add_argument("--stochastic", action="store_true", help="short for --modes stochastic")
     r.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--threads", type=int, default=1)
     r.set_defaults(func=cmd_robustness)
@@ -315,7 +336,8 @@ def add_commands(sub: Any) -> None:
     p = sub.add_parser("plot", help="learning curves (mean ± 95%% CI over seeds) and the robustness chart, PNG")
     p.add_argument("runs", nargs="*", help="run folders or sweep roots")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--robustness", default=None, help="robustness.csv to chart")
+    p.add_argument("--robustness", default=None,
+                   help="robustness.csv to chart: success vs magnitude, a panel per env and perturbation kind")  # fmt: skip
     p.add_argument("--title", default=None)
     p.set_defaults(func=cmd_plot)
 

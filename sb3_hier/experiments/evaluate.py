@@ -18,6 +18,8 @@ from sb3_hier.experiments.common import CONFIG_FILE, MODEL_FILE, RUN_FILE, make_
 with require("zoo", feature=__name__):
     import yaml
 
+#: how a hierarchical model's manager acts during an evaluation: as trained, or holding its first sub-goal
+MANAGERS = ("replan", "frozen")
 RESULT_COLUMNS = ["force", "noise", "friction", "deterministic", "success_rate", "mean_return", "mean_length", "episodes"]
 
 
@@ -82,6 +84,7 @@ def evaluate(
     env_kwargs: dict[str, Any] | None = None,
     force_kwargs: dict[str, Any] | None = None,
     model: BaseAlgorithm | None = None,
+    manager: str = "replan",
 ) -> list[dict[str, Any]]:
     """Evaluate a checkpoint at every force level (same seeded episodes at each level).
 
@@ -95,11 +98,18 @@ def evaluate(
     :param deterministic: deterministic actions (False: sample).
     :param seed: seed of the first episode.
     :param env_kwargs: env kwargs merged over the run's.
-    :param force_kwargs: extra ForceDisturbance kwargs.
+    :param force_kwargs: extra ForceDisturbance kwargs (``body="object"`` pushes the task's object).
     :param model: an already loaded model (skips loading).
+    :param manager: hierarchical models: ``"replan"`` (the manager decides every ``manager_period`` steps, the policy
+        as trained) or ``"frozen"`` (the manager decides once, at the episode start, and the worker pursues that target
+        s_0 + g_0 to the end: the ``"held"`` mode of :func:`~sb3_hier.common.ablation.manager_ablation`).
     :return: one row per force level (``RESULT_COLUMNS``).
-    :raises ConfigError: on an unknown env id or algorithm, or when the env is unknown for a bare zip.
+    :raises ConfigError: on an unknown env id or algorithm, when the env is unknown for a bare zip, or for
+        ``manager="frozen"`` on a flat model.
+    :raises ValueError: on a ``manager`` other than ``"replan"`` or ``"frozen"``.
     """
+    if manager not in MANAGERS:
+        raise ValueError(f"manager={manager!r}: expected one of {', '.join(MANAGERS)}")
     model, info = _checked_model(path, algo, episodes, model)
     env_id = env or info["env"]
     if env_id is None:
@@ -111,7 +121,9 @@ def evaluate(
     for force in forces:
         e = make_env(env_id, kwargs, force=float(force), noise=noise, friction=friction, force_kwargs=force_kwargs)
         try:
-            res = evaluate_success(model, e, episodes, seed=seed, deterministic=deterministic)
+            # a fresh one per level: the frozen goal and the episode count start anew on the same seeded episodes
+            actor = model if manager == "replan" else _frozen_manager(model, path, seed)
+            res = evaluate_success(actor, e, episodes, seed=seed, deterministic=deterministic)
         finally:
             e.close()
         rows.append(
@@ -127,6 +139,20 @@ def evaluate(
             }
         )
     return rows
+
+
+def _frozen_manager(model: BaseAlgorithm, path: str | Path, seed: int) -> Any:
+    """``model`` acting with the episode's first target held (:class:`~sb3_hier.common.ablation.AblatedManager`, mode
+    ``"held"``)."""
+    from sb3_hier.common.ablation import AblatedManager
+
+    try:
+        return AblatedManager(model, "held", seed=seed)
+    except TypeError:
+        raise cfg.ConfigError(
+            f"manager='frozen': {str(path)!r} holds a {type(model).__name__} model, which has no manager to freeze; it "
+            "needs a hierarchical run (hsac or hddpg)"
+        ) from None
 
 
 def write_rows(rows: list[dict[str, Any]], path: str | Path, columns: Sequence[str] | None = None) -> Path:
@@ -235,6 +261,7 @@ def evaluate_manager_ablation(
 __all__ = [
     "ABLATION_COLUMNS",
     "ABLATION_FILE",
+    "MANAGERS",
     "RESULT_COLUMNS",
     "ablation_out_path",
     "evaluate",

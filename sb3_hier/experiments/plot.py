@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -180,33 +180,86 @@ def read_csv(path: str | Path) -> list[dict[str, Any]]:
     return out
 
 
-def plot_robustness(agg: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    """Success % vs force per algorithm (mean across seeds, 95 % CI error bars), one panel per env.
+#: line style per (action mode, manager): the colour is the algorithm's, so one algorithm's settings read as a family
+_SETTING_STYLES = {("deterministic", "replan"): "-", ("stochastic", "replan"): ":", ("deterministic", "frozen"): "-.",
+                   ("stochastic", "frozen"): (0, (1, 1, 4, 1))}  # fmt: skip
 
-    Only the force columns are drawn (the noise and friction columns of the table are not on the force axis).
 
-    :param agg: rows of ``robustness.csv`` (from :func:`sb3_hier.experiments.robustness.aggregate`).
-    :param path: PNG file.
-    """
+def _robustness_curves(agg: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], dict[tuple[str, str, str], list]]:
+    """``(env, dimension) -> (algo, mode, manager) -> [(magnitude, success %, CI %, n_seeds)]``, the unperturbed
+    column at magnitude 0 of every dimension of its env (rows of older CSVs: force on the hand, deterministic)."""
     from sb3_hier.experiments.robustness import Perturbation
+    from sb3_hier.experiments.robustness_curves import COMBINED, NONE
 
-    agg = [r for r in agg if (c := Perturbation.from_row(r)).noise == 0 and c.friction is None]
+    points: list[tuple[str, str, tuple[str, str, str], tuple[float, float, float, int]]] = []
+    for r in agg:
+        c = Perturbation.from_row(r)
+        setting = (str(r["algo"]), str(r.get("mode") or "deterministic"), str(r.get("manager") or "replan"))
+        point = (c.magnitude, 100 * float(r["success_mean"]), 100 * float(r["success_ci95"]), int(float(r["n_seeds"])))
+        if c.dimension != COMBINED:
+            points.append((str(r["env"]), c.dimension, setting, point))
+    dims = {(env, dim) for env, dim, _, _ in points if dim != NONE}
+    dims |= {(env, "force-hand") for env, _, _, _ in points if not any(e == env for e, _ in dims)}  # only 0 N: one axis
+    curves: dict[tuple[str, str], dict[tuple[str, str, str], list]] = defaultdict(lambda: defaultdict(list))
+    for env, dim, setting, point in points:
+        for e, d in dims:
+            if e == env and dim in (d, NONE):
+                curves[(e, d)][setting].append(point)
+    return curves
+
+
+def plot_robustness(agg: Sequence[Mapping[str, Any]], path: str | Path, dimensions: Sequence[str] | None = None) -> Path:
+    """Success % vs perturbation magnitude: a panel per env (row) and dimension (column: force on the hand, on the
+    object, sensor noise, friction), a line per (algorithm, action mode, manager) — the mean over seeds with its 95 %
+    CI band, the colour the algorithm's, the style the setting's — and the scripted expert dashed.
+
+    :param agg: rows of ``robustness.csv`` (from :func:`sb3_hier.experiments.robustness.aggregate`; older files
+        without ``body``/``mode``/``manager`` are read as force on the hand, deterministic, re-planning).
+    :param path: PNG file.
+    :param dimensions: the dimensions to draw (default: all in ``agg``), e.g. ``["force-object"]``.
+    """
+    from sb3_hier.experiments.robustness_curves import EXPERT, dimension_label, setting_label, setting_order
+
+    curves = _robustness_curves(agg)
+    panels = sorted(k for k in curves if dimensions is None or k[1] in dimensions)
+    if not panels:
+        raise ValueError(f"dimensions={list(dimensions or [])}: none in the rows; they have {sorted({d for _, d in curves})}")
+    envs, dims = sorted({e for e, _ in panels}), sorted({d for _, d in panels})
     plt = _pyplot()
-    envs = sorted({r["env"] for r in agg})
-    fig, axes = plt.subplots(1, len(envs), figsize=(5.5 * len(envs), 3.8), squeeze=False)
-    for ax, env in zip(axes[0], envs):
-        for algo in sorted({r["algo"] for r in agg if r["env"] == env}):
-            rs = sorted((r for r in agg if r["env"] == env and r["algo"] == algo), key=lambda r: float(r["force"]))
-            f = np.array([float(r["force"]) for r in rs])
-            ax.errorbar(f, [100 * float(r["success_mean"]) for r in rs], yerr=[100 * float(r["success_ci95"]) for r in rs],
-                        marker="o", capsize=3, label=algo)  # fmt: skip
-        ax.set_xlabel("force magnitude (N)")
-        ax.set_ylabel("success %")
-        ax.set_ylim(-5, 105)
-        ax.set_title(env, fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
+    # one legend for the figure, outside the panels, so that no panel's curves hide behind it
+    fig, axes = plt.subplots(len(envs), len(dims), figsize=(5 * len(dims) + 2.5, 3.8 * len(envs)), squeeze=False,
+                             layout="constrained")  # fmt: skip
+    legend: dict[str, Any] = {}
+    colours = {a: f"C{i}" for i, a in enumerate(sorted({s[0] for c in curves.values() for s in c} - {EXPERT}))}
+    seeds: dict[tuple[str, str, str], int] = defaultdict(int)  # per setting over all panels: one legend entry each
+    for c in curves.values():
+        for setting, pts in c.items():
+            seeds[setting] = max(seeds[setting], *(p[3] for p in pts))
+    for i, env in enumerate(envs):
+        for j, dim in enumerate(dims):
+            ax = axes[i, j]
+            if (env, dim) not in curves:
+                ax.set_axis_off()
+                continue
+            for setting, pts in sorted(curves[(env, dim)].items(), key=lambda kv: setting_order(*kv[0])):
+                x, m, ci, _ = (np.array(v) for v in zip(*sorted(pts)))
+                label = f"{setting_label(*setting)}, {seeds[setting]} seed{'' if seeds[setting] == 1 else 's'}, 95 % CI"
+                if setting[0] == EXPERT:
+                    (line,) = ax.plot(x, m, linestyle="--", color="black", marker="x", linewidth=1.4)
+                    legend.setdefault(f"{EXPERT} (scripted)", line)
+                    continue
+                colour = colours[setting[0]]
+                (line,) = ax.plot(x, m, linestyle=_SETTING_STYLES.get(setting[1:], "-"), color=colour, marker="o",
+                                  markersize=3, linewidth=1.8)  # fmt: skip
+                legend.setdefault(label, line)
+                # a rate: the t-interval of a few seeds can overshoot [0, 100]
+                ax.fill_between(x, np.clip(m - ci, 0, 100), np.clip(m + ci, 0, 100), color=colour, alpha=0.15, linewidth=0)
+            ax.set_xlabel(dimension_label(dim))
+            ax.set_ylabel("success %")
+            ax.set_ylim(-5, 105)
+            ax.set_title(env, fontsize=10)
+            ax.grid(alpha=0.3)
+    fig.legend(list(legend.values()), list(legend), loc="outside right upper", fontsize=8)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -221,7 +274,8 @@ def plot(
     title: str | None = None,
 ) -> list[Path]:
     """Write ``learning_curves.png``, ``learning_curves.csv`` and ``steps_to_success.csv`` (steps and wall time to 90 %
-    deterministic success per run, :func:`steps_to_success`) when runs are given, and ``robustness.png``.
+    deterministic success per run, :func:`steps_to_success`) when runs are given, and ``robustness.png`` (success vs
+    magnitude, a panel per env and perturbation dimension, :func:`plot_robustness`).
 
     :param runs: run folders or sweep roots.
     :param out: output folder.

@@ -1,14 +1,19 @@
-"""``sb3-hier robustness``: the seed's Table 2 — success % per algorithm and perturbation, mean and 95 % CI over seeds.
+"""``sb3-hier robustness``: the seed's Table 2 — success % per algorithm and perturbation, mean and 95 % CI over seeds —
+and robustness curves to the breaking point (docs/experiments.md).
 
-The columns of the table are the perturbations: one per force level (``ForceDisturbance``, N), then one per sensor-noise
-std (``SensorNoise`` on every observation entry) and one per friction scale range (``FrictionRandomization``), the
-last two at 0 N. Each run is evaluated in every column on the same seeded episodes; per-run results are cached in the
-run folder (``robustness.json``, keyed by the perturbation, episodes, seed and action mode; a force-only column keeps
-the key ``force=F|episodes=E|seed=S|deterministic=D``), so re-running only evaluates what is missing. With
-``expert=True`` the scripted policy (:class:`~sb3_hier.envs.experts.ScriptedExpert`) adds an ``expert`` row,
-evaluated on the env (and env kwargs) of the first run of each env, on the same episodes, in every column (it is not
-cached: it is cheap and its script may change). Outputs: ``robustness_runs.csv`` (one row per run and column),
-``robustness.csv`` (aggregated) and ``robustness.md`` (the table).
+Columns (:class:`Perturbation`): each force level (``ForceDisturbance``, N) on each push body (the hand, the task's
+object, a named MuJoCo body), then each sensor-noise std (``SensorNoise`` on every observation entry) and friction
+scale range (``FrictionRandomization``), the last two at 0 N. Rows: each algorithm per action mode and, for
+hierarchical runs, manager setting (``replan``, or ``frozen``: the episode's first target s + g held,
+:class:`~sb3_hier.common.ablation.AblatedManager`); with ``expert=True`` also the scripted policy
+(:class:`~sb3_hier.envs.experts.ScriptedExpert`, not cached) on the env kwargs of each env's first run. Every cell
+uses the same seeded episodes. Per-run results are cached in the run folder (``robustness.json``; a force-only column
+on the hand with a re-planning manager keeps the key ``force=F|episodes=E|seed=S|deterministic=D``), so re-running
+only evaluates what is missing. Sweeps, half-success magnitudes, their files and the figures:
+:mod:`sb3_hier.experiments.robustness_curves`.
+
+Outputs: ``robustness_runs.csv`` (:data:`RUN_COLUMNS`), ``robustness.csv`` (:data:`AGG_COLUMNS`),
+``robustness_summary_runs.csv``, ``robustness_summary.csv``, ``robustness_<dimension>.png`` and ``robustness.md``.
 """
 
 from __future__ import annotations
@@ -23,18 +28,38 @@ from pathlib import Path
 from typing import Any
 
 from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.envs.panda import HAND_BODY
+from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import find_runs, make_env, mean_ci, read_run
 from sb3_hier.experiments.evaluate import evaluate, load_model, run_info, write_rows
+from sb3_hier.experiments.robustness_curves import (
+    ACTION_MODES,
+    COMBINED,
+    EXPERT,
+    MANAGER_SETTINGS,
+    NONE,
+    SweepStop,
+    check_sweeps,
+    setting_label,
+    setting_order,
+    sweep_all,
+    write_curves,
+)
 
 CACHE_FILE = "robustness.json"
 #: entry of ``robustness.json`` naming the model its cells were measured on
 MODEL_KEY = "model"
-#: the ``algo`` of the scripted expert's row
-EXPERT = "expert"
+#: the default push body (the Panda hand); ``"object"`` is the task's manipulated object
+HAND = "hand"
+#: new columns are appended, so that readers of the older files keep working
+_SETTING_COLUMNS = ["body", "mode", "manager", "dimension", "magnitude"]
 AGG_COLUMNS = ["env", "algo", "perturbation", "force", "noise", "friction", "n_seeds",
-               "success_mean", "success_ci95", "return_mean", "return_ci95"]  # fmt: skip
+               "success_mean", "success_ci95", "return_mean", "return_ci95", *_SETTING_COLUMNS]  # fmt: skip
 RUN_COLUMNS = ["env", "algo", "seed", "run", "perturbation", "force", "noise", "friction",
-               "success_rate", "mean_return", "mean_length", "episodes"]  # fmt: skip
+               "success_rate", "mean_return", "mean_length", "episodes", *_SETTING_COLUMNS]  # fmt: skip
+
+#: how a run acts in an evaluation: (action mode, manager setting)
+Setting = tuple[str, str]
 
 
 def parse_friction(value: str | Sequence[float]) -> tuple[float, float]:
@@ -55,6 +80,12 @@ def parse_friction(value: str | Sequence[float]) -> tuple[float, float]:
     return low, high
 
 
+def _check_body(body: Any) -> str:
+    if not isinstance(body, str) or not body or "|" in body:  # "|" separates the fields of a cache key
+        raise ValueError(f"--push-body {body!r}: expected hand, object or a MuJoCo body name")
+    return HAND if body == HAND_BODY else body
+
+
 @dataclass(frozen=True)
 class Perturbation:
     """One column of Table 2: the perturbation wrappers an evaluation runs under.
@@ -62,11 +93,14 @@ class Perturbation:
     :param force: ``ForceDisturbance`` magnitude in N (0: none).
     :param noise: ``SensorNoise`` std on every observation entry (0: none).
     :param friction: ``FrictionRandomization`` scale range ``(low, high)``, or None.
+    :param body: what the force pushes: ``"hand"``, ``"object"`` (the task's manipulated object) or a MuJoCo body
+        name; at 0 N it is ``"hand"`` whatever is given, since nothing is pushed (one unperturbed column for all).
     """
 
     force: float = 0.0
     noise: float = 0.0
     friction: tuple[float, float] | None = None
+    body: str = HAND
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.force) and self.force >= 0):
@@ -75,6 +109,7 @@ class Perturbation:
             raise ValueError(f"--noise {self.noise}: must be a finite std >= 0")
         object.__setattr__(self, "force", float(self.force))
         object.__setattr__(self, "noise", float(self.noise))
+        object.__setattr__(self, "body", _check_body(self.body) if self.force > 0 else HAND)
         if self.friction is not None:
             object.__setattr__(self, "friction", parse_friction(self.friction))
 
@@ -85,8 +120,11 @@ class Perturbation:
 
     @property
     def label(self) -> str:
-        """The column header: ``"5 N"``, ``"noise 0.01"``, ``"friction 0.5-1.5"`` (joined by ``+`` when combined)."""
+        """The column header: ``"5 N"``, ``"5 N (object)"``, ``"noise 0.01"``, ``"friction 0.5-1.5"`` (joined by
+        ``+`` when combined)."""
         parts = [f"{self.force:g} N"] if self.force or (not self.noise and self.friction is None) else []
+        if self.body != HAND:
+            parts[0] += f" ({self.body})"
         if self.noise:
             parts.append(f"noise {self.noise:g}")
         if self.friction is not None:
@@ -94,32 +132,59 @@ class Perturbation:
         return " + ".join(parts)
 
     @property
-    def order(self) -> tuple[bool, bool, float, float, tuple[float, float]]:
-        """Sort key of the columns: the forces first, then the noise levels, then the friction ranges."""
+    def order(self) -> tuple[bool, bool, bool, str, float, float, tuple[float, float]]:
+        """Sort key of the columns: the forces on the hand, on the other bodies, then noise levels, friction ranges."""
         extra = self.noise > 0 or self.friction is not None
-        return extra, self.friction is not None, self.force, self.noise, self.friction or (0.0, 0.0)
+        friction = self.friction or (0.0, 0.0)
+        return extra, self.friction is not None, self.body != HAND, self.body, self.force, self.noise, friction
 
-    def key(self, episodes: int, seed: int, deterministic: bool) -> str:
-        """The cache key in ``robustness.json`` (unchanged from the force-only format for a force-only column).
+    @property
+    def dimension(self) -> str:
+        """The sweep it lies on: ``force-<body>``, ``noise``, ``friction``, ``none`` (unperturbed) or ``combined``."""
+        on = [self.force > 0, self.noise > 0, self.friction is not None]
+        if sum(on) > 1:
+            return COMBINED
+        return f"force-{self.body}" if on[0] else "noise" if on[1] else "friction" if on[2] else NONE
+
+    @property
+    def magnitude(self) -> float:
+        """Its position on :attr:`dimension`: N, std, or for friction the largest deviation of the scale from 1."""
+        if self.dimension == COMBINED:
+            return math.nan
+        if self.friction is not None:
+            return round(max(1.0 - self.friction[0], self.friction[1] - 1.0, 0.0), 10)
+        return self.force or self.noise
+
+    def key(self, episodes: int, seed: int, deterministic: bool, manager: str = MANAGER_SETTINGS[0]) -> str:
+        """The cache key in ``robustness.json`` (unchanged from the force-only format for a force-only column on the
+        hand with the manager re-planning).
 
         :param episodes: episodes per evaluation.
         :param seed: seed of the first episode.
         :param deterministic: deterministic actions.
+        :param manager: ``"replan"`` or ``"frozen"``.
         """
         key = f"force={self.force}|episodes={episodes}|seed={seed}|deterministic={deterministic}"
         if self.noise:
             key += f"|noise={self.noise}"
         if self.friction is not None:
             key += f"|friction={self.friction_text}"
+        if self.body != HAND:
+            key += f"|body={self.body}"
+        if manager != MANAGER_SETTINGS[0]:
+            key += f"|manager={manager}"
         return key
 
     def fields(self) -> dict[str, Any]:
-        """The ``perturbation``, ``force``, ``noise`` and ``friction`` entries of a CSV row."""
-        return {"perturbation": self.label, "force": self.force, "noise": self.noise, "friction": self.friction_text}
+        """The ``perturbation``, ``force``, ``noise``, ``friction``, ``body``, ``dimension`` and ``magnitude`` entries
+        of a CSV row."""
+        return {"perturbation": self.label, "force": self.force, "noise": self.noise, "friction": self.friction_text,
+                "body": self.body, "dimension": self.dimension, "magnitude": self.magnitude}  # fmt: skip
 
     @classmethod
     def from_row(cls, row: Mapping[str, Any]) -> Perturbation:
-        """The column of a result row (rows of older CSVs without ``noise``/``friction`` are force-only).
+        """The column of a result row (rows of older CSVs without ``noise``/``friction``/``body`` are force-only, on
+        the hand).
 
         :param row: a row of ``robustness_runs.csv`` / ``robustness.csv`` or of :func:`evaluate_runs`.
         """
@@ -129,25 +194,135 @@ class Perturbation:
             float(row.get("force") or 0.0),
             float(noise) if noise not in (None, "") else 0.0,
             None if friction in (None, "") else parse_friction(friction),
+            str(row.get("body") or HAND),
         )
+
+
+def _check_choices(flag: str, values: Sequence[str] | str, allowed: Sequence[str], what: str) -> tuple[str, ...]:
+    checked = (values,) if isinstance(values, str) else tuple(values)
+    bad = [v for v in checked if v not in allowed]
+    if bad or not checked:
+        raise ValueError(f"{flag} {' '.join(map(str, bad)) or '(none)'!r}: expected {' and/or '.join(allowed)} ({what})")
+    return tuple(dict.fromkeys(checked))
+
+
+def check_modes(modes: Sequence[str] | str | None, deterministic: bool = True) -> tuple[str, ...]:
+    """The action modes to evaluate: ``modes``, or that of ``deterministic`` when None.
+
+    :raises ValueError: naming ``--modes`` on anything but ``deterministic`` / ``stochastic``.
+    """
+    if modes is None:
+        return (ACTION_MODES[0] if deterministic else ACTION_MODES[1],)
+    return _check_choices("--modes", modes, ACTION_MODES, "deterministic or sampled actions")
+
+
+def check_managers(managers: Sequence[str] | str) -> tuple[str, ...]:
+    """The manager settings: ``replan`` and/or ``frozen`` (hierarchical runs hold the episode's first target).
+
+    :raises ValueError: naming ``--manager`` otherwise.
+    """
+    return _check_choices("--manager", managers, MANAGER_SETTINGS, "frozen: hsac/hddpg hold the episode's first target")
 
 
 def columns(
     forces: Iterable[float] = (0, 5, 10, 15),
     noises: Iterable[float] = (),
     frictions: Iterable[str | Sequence[float]] = (),
+    push_bodies: Iterable[str] = (HAND,),
 ) -> list[Perturbation]:
-    """The table's columns: each force level, then each noise std and each friction range at 0 N (duplicates dropped).
+    """The table's columns: each force level on each push body, then each noise std and each friction range at 0 N
+    (duplicates dropped: 0 N is one column for every body).
 
     :param forces: ForceDisturbance magnitudes (N).
     :param noises: SensorNoise stds (``0`` is the unperturbed column).
     :param frictions: friction scale ranges, ``"LOW-HIGH"`` or ``(low, high)``.
-    :raises ValueError: on a negative force or std, or a malformed friction range.
+    :param push_bodies: what the forces push: ``"hand"``, ``"object"`` or MuJoCo body names.
+    :raises ValueError: on a negative force or std, a malformed friction range or body name.
     """
-    cells = [Perturbation(force=f) for f in forces]
+    cells = [Perturbation(force=f, body=b) for f in forces for b in push_bodies]
     cells += [Perturbation(noise=s) for s in noises]
     cells += [Perturbation(friction=parse_friction(r)) for r in frictions]
     return list(dict.fromkeys(cells))
+
+
+def _is_hierarchical(algo: str) -> bool:
+    from sb3_hier.common.hierarchy import HierarchicalOffPolicyAlgorithm
+
+    return issubclass(cfg.ALGOS.get(algo, object), HierarchicalOffPolicyAlgorithm)
+
+
+class _Evaluator:
+    """Per-run cells, read from and added to each run's ``robustness.json``; loaded models and results are kept
+    across calls, so that a sweep evaluating level by level loads each model once (and, with env kwargs, when the
+    cache is neither read nor written, measures no cell twice)."""
+
+    def __init__(self, episodes: int, seed: int, env_kwargs: dict[str, Any] | None, use_cache: bool, verbose: bool,
+                 models: Mapping[str | Path, Any] | None = None) -> None:  # fmt: skip
+        self.episodes, self.seed, self.env_kwargs = episodes, seed, env_kwargs
+        self.use_cache, self.verbose = use_cache and not env_kwargs, verbose
+        self.models = {Path(k): v for k, v in (models or {}).items()}
+        self.caches: dict[Path, dict[str, Any]] = {}
+        self.stale: set[Path] = set()  # caches whose model entry changed: written even when nothing is missing
+
+    def _cache(self, run_dir: Path, meta: dict[str, Any]) -> dict[str, Any]:
+        if run_dir not in self.caches:
+            path = run_dir / CACHE_FILE
+            loaded: dict[str, Any] = json.loads(path.read_text()) if self.use_cache and path.is_file() else {}
+            cache = dict(loaded)
+            # The cells hold for one model: a run trained further since (a resumed or extended run) starts afresh.
+            # Caches written before this field existed carry no step count and are kept.
+            trained = meta.get("num_timesteps")
+            if cache.get(MODEL_KEY, {}).get("num_timesteps", trained) != trained:
+                cache = {}
+            cache[MODEL_KEY] = {"num_timesteps": trained}
+            if loaded.get(MODEL_KEY) != cache[MODEL_KEY]:
+                self.stale.add(run_dir)
+            self.caches[run_dir] = cache
+        return self.caches[run_dir]
+
+    def _measure(self, run_dir: Path, missing: list[tuple[Perturbation, Setting]], cache: dict[str, Any]) -> None:
+        if run_dir not in self.models:
+            self.models[run_dir] = load_model(run_dir)[0]
+        groups: dict[tuple[Any, ...], list[Perturbation]] = defaultdict(list)
+        for c, (mode, manager) in missing:  # one env per wrapper set and setting, every force level on it
+            groups[(c.noise, c.friction, c.body, mode, manager)].append(c)
+        for (noise, friction, body, mode, manager), group in groups.items():
+            deterministic = mode == ACTION_MODES[0]
+            new = evaluate(run_dir, episodes=self.episodes, forces=[c.force for c in group], noise=noise, friction=friction,
+                           seed=self.seed, deterministic=deterministic, env_kwargs=self.env_kwargs,
+                           model=self.models[run_dir], force_kwargs=None if body == HAND else {"body": body},
+                           manager=manager)  # fmt: skip
+            for c, r in zip(group, new):
+                cache[c.key(self.episodes, self.seed, deterministic, manager)] = r
+
+    def rows(self, runs: Sequence[str | Path], cells: Sequence[Perturbation], settings: Sequence[Setting]) -> list[dict]:
+        """Rows with :data:`RUN_COLUMNS` of every run under ``runs``, in every cell and setting (flat runs: only the
+        ``replan`` settings, they have no manager to freeze)."""
+        out = []
+        for run_dir in find_runs(runs):
+            meta = read_run(run_dir)
+            cache = self._cache(run_dir, meta)
+            hierarchical = _is_hierarchical(meta["algo"])
+            own = list(dict.fromkeys((m, g if hierarchical else MANAGER_SETTINGS[0]) for m, g in settings))
+            keys = {(c, s): c.key(self.episodes, self.seed, s[0] == ACTION_MODES[0], s[1]) for s in own for c in cells}
+            missing = [cs for cs, k in keys.items() if k not in cache]
+            if missing:
+                self._measure(run_dir, missing, cache)
+            if self.use_cache and (missing or run_dir in self.stale):
+                (run_dir / CACHE_FILE).write_text(json.dumps(cache, indent=2))
+                self.stale.discard(run_dir)
+            for (c, (mode, manager)), k in keys.items():
+                r = cache[k]
+                out.append({"env": meta["env"], "algo": meta["algo"], "seed": meta["seed"], "run": str(run_dir), **r,
+                            **c.fields(), "mode": mode, "manager": manager})  # fmt: skip
+                if self.verbose:
+                    name = setting_label(meta["algo"], mode, manager)
+                    print(f"{name:>6} seed {meta['seed']} {c.label:>16}: success {r['success_rate']:.2f}", flush=True)
+        return out
+
+
+def _settings(modes: Sequence[str], managers: Sequence[str]) -> list[Setting]:
+    return [(m, g) for m in modes for g in managers]
 
 
 def evaluate_runs(
@@ -161,6 +336,10 @@ def evaluate_runs(
     verbose: bool = False,
     noises: Sequence[float] = (),
     frictions: Sequence[str | Sequence[float]] = (),
+    push_bodies: Sequence[str] = (HAND,),
+    modes: Sequence[str] | None = None,
+    managers: Sequence[str] = (MANAGER_SETTINGS[0],),
+    models: Mapping[str | Path, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Per-run success in every column (cached in each run folder).
 
@@ -168,48 +347,22 @@ def evaluate_runs(
     :param forces: ForceDisturbance magnitudes (N).
     :param episodes: episodes per run and column.
     :param seed: seed of the first episode.
-    :param deterministic: deterministic actions.
+    :param deterministic: deterministic actions (when ``modes`` is None).
     :param env_kwargs: env kwargs merged over each run's (the cache is then neither read nor written).
     :param use_cache: reuse and extend ``robustness.json``.
     :param verbose: print progress.
     :param noises: SensorNoise stds, one column each (at 0 N).
     :param frictions: FrictionRandomization scale ranges (``"0.5-1.5"`` or pairs), one column each (at 0 N).
+    :param push_bodies: what the forces push: ``"hand"``, ``"object"`` (the task's object) or MuJoCo body names.
+    :param modes: action modes, ``"deterministic"`` and/or ``"stochastic"`` (None: as ``deterministic`` says).
+    :param managers: ``"replan"`` and/or ``"frozen"`` (hierarchical runs; flat runs are evaluated as ``replan``).
+    :param models: already loaded models by run folder (not loaded again).
     :return: rows with ``RUN_COLUMNS``.
-    :raises ValueError: on a negative force or std, or a malformed friction range.
+    :raises ValueError: on a negative force or std, a malformed friction range, an unknown mode or manager setting.
     """
-    cells = columns(forces, noises, frictions)
-    rows: list[dict[str, Any]] = []
-    for run_dir in find_runs(runs):
-        meta = read_run(run_dir)
-        cache_path = run_dir / CACHE_FILE
-        loaded: dict[str, Any] = json.loads(cache_path.read_text()) if use_cache and cache_path.is_file() else {}
-        cache = {} if env_kwargs else dict(loaded)
-        # The cells hold for one model: a run trained further since (a resumed or extended run) starts afresh. Caches
-        # written before this field existed carry no step count and are kept.
-        trained = meta.get("num_timesteps")
-        if cache.get(MODEL_KEY, {}).get("num_timesteps", trained) != trained:
-            cache = {}
-        cache[MODEL_KEY] = {"num_timesteps": trained}
-        missing = [c for c in cells if c.key(episodes, seed, deterministic) not in cache]
-        if missing:
-            model, _ = load_model(run_dir)
-            by_wrappers: dict[tuple[float, tuple[float, float] | None], list[Perturbation]] = defaultdict(list)
-            for c in missing:
-                by_wrappers[(c.noise, c.friction)].append(c)
-            for (noise, friction), group in by_wrappers.items():
-                new = evaluate(run_dir, episodes=episodes, forces=[c.force for c in group], noise=noise, friction=friction,
-                               seed=seed, deterministic=deterministic, env_kwargs=env_kwargs, model=model)  # fmt: skip
-                for c, r in zip(group, new):
-                    cache[c.key(episodes, seed, deterministic)] = r
-        if use_cache and not env_kwargs and (missing or loaded.get(MODEL_KEY) != cache[MODEL_KEY]):
-            cache_path.write_text(json.dumps(cache, indent=2))
-        for c in cells:
-            r = cache[c.key(episodes, seed, deterministic)]
-            rows.append({"env": meta["env"], "algo": meta["algo"], "seed": meta["seed"], "run": str(run_dir), **r,
-                         **c.fields()})  # fmt: skip
-            if verbose:
-                print(f"{meta['algo']:>6} seed {meta['seed']} {c.label:>16}: success {r['success_rate']:.2f}", flush=True)
-    return rows
+    cells = columns(forces, noises, frictions, push_bodies)
+    settings = _settings(check_modes(modes, deterministic), check_managers(managers))
+    return _Evaluator(episodes, seed, env_kwargs, use_cache, verbose, models).rows(runs, cells, settings)
 
 
 def evaluate_expert_rows(
@@ -235,7 +388,8 @@ def evaluate_expert_rows(
 
     rows = []
     for c in cells:
-        env = make_env(env_id, env_kwargs, force=c.force, noise=c.noise, friction=c.friction)
+        force_kwargs = None if c.body == HAND else {"body": c.body}
+        env = make_env(env_id, env_kwargs, force=c.force, noise=c.noise, friction=c.friction, force_kwargs=force_kwargs)
         try:
             try:
                 expert = ScriptedExpert(env)
@@ -244,77 +398,77 @@ def evaluate_expert_rows(
             res = evaluate_success(expert, env, episodes, seed=seed, deterministic=True)
         finally:
             env.close()
-        rows.append({"env": env_id, "algo": EXPERT, "seed": "", "run": "ScriptedExpert", **res, **c.fields()})
+        rows.append({"env": env_id, "algo": EXPERT, "seed": "", "run": "ScriptedExpert", **res, **c.fields(),
+                     "mode": ACTION_MODES[0], "manager": MANAGER_SETTINGS[0]})  # fmt: skip
         if verbose:
             print(f"{EXPERT:>6} {'':>6} {c.label:>16}: success {res['success_rate']:.2f}", flush=True)
     return rows, None
 
 
+def _row_setting(row: Mapping[str, Any]) -> Setting:
+    return str(row.get("mode") or ACTION_MODES[0]), str(row.get("manager") or MANAGER_SETTINGS[0])
+
+
 def aggregate(rows: Sequence[dict[str, Any]], confidence: float = 0.95) -> list[dict[str, Any]]:
-    """Mean and CI half-width across seeds per (env, algorithm, column).
+    """Mean and CI half-width across seeds per (env, algorithm, action mode, manager, column).
 
     :param rows: per-run rows from :func:`evaluate_runs` (and :func:`evaluate_expert_rows`).
     :param confidence: CI level.
     """
-    groups: dict[tuple[str, str, Perturbation], list[dict[str, Any]]] = defaultdict(list)
+    groups: dict[tuple[str, str, str, str, Perturbation], list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
-        groups[(r["env"], r["algo"], Perturbation.from_row(r))].append(r)
+        groups[(r["env"], r["algo"], *_row_setting(r), Perturbation.from_row(r))].append(r)
     out = []
-    for (env, algo, cell), rs in sorted(groups.items(), key=lambda g: (g[0][0], g[0][1], g[0][2].order)):
+    ordered = sorted(groups.items(), key=lambda g: (g[0][0], setting_order(*g[0][1:4]), g[0][4].order))
+    for (env, algo, mode, manager, cell), rs in ordered:
         s_mean, s_ci = mean_ci([r["success_rate"] for r in rs], confidence)
         r_mean, r_ci = mean_ci([r["mean_return"] for r in rs], confidence)
-        out.append(
-            {
-                "env": env,
-                "algo": algo,
-                **cell.fields(),
-                "n_seeds": len(rs),
-                "success_mean": s_mean,
-                "success_ci95": s_ci,
-                "return_mean": r_mean,
-                "return_ci95": r_ci,
-            }
-        )
+        out.append({"env": env, "algo": algo, **cell.fields(), "n_seeds": len(rs), "success_mean": s_mean,
+                    "success_ci95": s_ci, "return_mean": r_mean, "return_ci95": r_ci, "mode": mode,
+                    "manager": manager})  # fmt: skip
     return out
 
 
 def markdown_table(agg: Sequence[dict[str, Any]], notes: Sequence[str] = ()) -> str:
-    """Table 2 as Markdown: one table per env, a row per algorithm (the expert last), a column per perturbation, cells
-    ``mean ± CI`` in % (one seed: no interval).
+    """Table 2 as Markdown: one table per env, a row per algorithm and setting (the expert last), a column per
+    perturbation, cells ``mean ± CI`` in % (one seed: no interval).
 
-    :param agg: rows from :func:`aggregate` (force-only rows may lack ``noise``/``friction``).
+    :param agg: rows from :func:`aggregate` (force-only rows may lack ``noise``/``friction``/``body``/``mode``).
     :param notes: lines added under the tables (e.g. why there is no expert row).
     """
     parts = []
     for env in sorted({a["env"] for a in agg}):
         rows = [a for a in agg if a["env"] == env]
         cells = sorted({Perturbation.from_row(a) for a in rows}, key=lambda c: c.order)
-        algos = sorted({a["algo"] for a in rows}, key=lambda a: (a == EXPERT, a))
+        settings = sorted({(a["algo"], *_row_setting(a)) for a in rows}, key=lambda k: setting_order(*k))
         n = sorted({a["n_seeds"] for a in rows if a["algo"] != EXPERT})
         over = f"over {'/'.join(map(str, n))} seed{'' if n == [1] else 's'}" if n else "one run"
         lines = [f"**{env}** — success % (mean ± 95 % CI {over})"]
         if any(c.noise or c.friction is not None for c in cells):
             lines += ["", "noise σ: SensorNoise std on every observation entry; friction a-b: FrictionRandomization "
                       "scale range; both at 0 N."]  # fmt: skip
-        if EXPERT in algos:
+        if any(c.body != HAND for c in cells):
+            lines += ["", "F N (object): the force pushes the task's object (Lift, PickPlace: the cube; Stack: cube A) "
+                      "instead of the hand; F N (name): that MuJoCo body."]  # fmt: skip
+        if any(s[2] != MANAGER_SETTINGS[0] for s in settings):
+            lines += ["", "frozen manager: the manager decides once, at the episode start; the worker pursues that "
+                      "target s + g to the end instead of a new sub-goal every manager period."]  # fmt: skip
+        if any(s[0] == EXPERT for s in settings):
             lines += ["", f"{EXPERT}: the scripted policy (ScriptedExpert), deterministic, one run of the same episodes "
                       "(an upper-bound reference, not a trained model)."]  # fmt: skip
-        lines += [
-            "",
-            "| algorithm | " + " | ".join(c.label for c in cells) + " |",
-            "|---|" + "---:|" * len(cells),
-        ]
-        for algo in algos:
+        lines += ["", "| algorithm | " + " | ".join(c.label for c in cells) + " |", "|---|" + "---:|" * len(cells)]
+        for algo, mode, manager in settings:
             out = []
             for c in cells:
-                a = next((a for a in rows if a["algo"] == algo and Perturbation.from_row(a) == c), None)
+                a = next((a for a in rows if (a["algo"], *_row_setting(a)) == (algo, mode, manager)
+                          and Perturbation.from_row(a) == c), None)  # fmt: skip
                 if a is None:
                     out.append("–")
                 elif a["n_seeds"] < 2:  # one seed gives no interval: a "± 0.0" would claim a certainty there is not
                     out.append(f"{100 * a['success_mean']:.1f} (1 seed)")
                 else:
                     out.append(f"{100 * a['success_mean']:.1f} ± {100 * a['success_ci95']:.1f}")
-            lines.append(f"| {algo} | " + " | ".join(out) + " |")
+            lines.append(f"| {setting_label(algo, mode, manager)} | " + " | ".join(out) + " |")
         parts.append("\n".join(lines))
     text = "\n\n".join(parts) + "\n"
     if notes:
@@ -322,10 +476,50 @@ def markdown_table(agg: Sequence[dict[str, Any]], notes: Sequence[str] = ()) -> 
     return text
 
 
+def _envs_of(run_dirs: Sequence[Path], env_kwargs: dict[str, Any] | None) -> tuple[dict[str, Any], list[str]]:
+    """Per env id: the env kwargs of its first run (what the expert and the body check use) and its runs."""
+    envs: dict[str, Any] = {}
+    notes = []
+    for run_dir in run_dirs:
+        info = run_info(run_dir)
+        kwargs = {**info["env_kwargs"], **(env_kwargs or {})}
+        if info["env"] not in envs:
+            envs[info["env"]] = (kwargs, [run_dir])
+            continue
+        envs[info["env"]][1].append(run_dir)
+        if kwargs != envs[info["env"]][0]:
+            notes.append(f"{info['env']}: {run_dir} has env kwargs {kwargs}, the {EXPERT} row uses "
+                         f"{envs[info['env']][0]} (those of the first run)")  # fmt: skip
+    return envs, notes
+
+
+def _check_bodies(envs: Mapping[str, Any], bodies: Sequence[str]) -> None:
+    """Resolve every push body on each env before anything is evaluated (a typo fails in seconds, not hours)."""
+    from sb3_hier.envs.wrappers import resolve_push_body
+
+    for env_id, (kwargs, _) in envs.items():
+        for body in [b for b in bodies if b != HAND]:
+            env = make_env(env_id, kwargs)
+            try:
+                resolve_push_body(env, body, argument="--push-body")
+            except TypeError as e:  # no MuJoCo model at all
+                raise ValueError(f"--push-body {body!r}: {env_id}: {e}") from None
+            finally:
+                env.close()
+
+
+def _unique(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows without repeats (a sweep revisits the 0 N column and the fixed columns on its grid)."""
+    seen: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for r in rows:
+        seen.setdefault((r["env"], r["algo"], r["run"], *_row_setting(r), Perturbation.from_row(r)), r)
+    return list(seen.values())
+
+
 def robustness(
     runs: Sequence[str | Path],
     out: str | Path,
-    forces: Sequence[float] = (0, 5, 10, 15),
+    forces: Sequence[float] | None = None,
     episodes: int = 10,
     seed: int = 10_000,
     deterministic: bool = True,
@@ -334,55 +528,105 @@ def robustness(
     noises: Sequence[float] = (),
     frictions: Sequence[str | Sequence[float]] = (),
     expert: bool = False,
+    push_bodies: Sequence[str] = (HAND,),
+    modes: Sequence[str] | None = None,
+    managers: Sequence[str] = (MANAGER_SETTINGS[0],),
+    until_below: float | None = None,
+    force_step: float | None = None,
+    max_force: float | None = None,
+    noise_step: float | None = None,
+    max_noise: float | None = None,
+    models: Mapping[str | Path, Any] | None = None,
 ) -> dict[str, Any]:
-    """Evaluate ``runs`` in every column, write ``robustness_runs.csv``, ``robustness.csv`` and ``robustness.md``.
+    """Evaluate ``runs`` in every column (and sweep), write the CSVs, the figures and ``robustness.md``.
 
     :param runs: run folders or sweep roots.
     :param out: output folder.
-    :param forces: force magnitudes (N), one column each.
+    :param forces: force magnitudes (N), one column each (default: 0 5 10 15, only 0 with a force sweep).
     :param episodes: episodes per run and column.
     :param seed: seed of the first episode.
-    :param deterministic: deterministic actions (the expert is deterministic either way).
+    :param deterministic: deterministic actions when ``modes`` is None (the expert is deterministic either way).
     :param env_kwargs: env kwargs merged over each run's (e.g. a shorter horizon).
     :param verbose: print progress.
     :param noises: SensorNoise stds, one column each (at 0 N).
     :param frictions: FrictionRandomization scale ranges (``"0.5-1.5"`` or pairs), one column each (at 0 N).
     :param expert: add the scripted expert's row per env (skipped, with a printed note, where it cannot drive the
         env: a non-Panda env; OSC and ``JOINT_TORQUE`` controllers are both driven).
-    :return: ``rows``, ``aggregate``, ``markdown``, ``notes`` and the written ``files``.
-    :raises ValueError: on a negative force or std, or a malformed friction range.
+    :param push_bodies: what the forces push: ``"hand"``, ``"object"`` (the task's object) or MuJoCo body names.
+    :param modes: ``"deterministic"`` and/or ``"stochastic"`` (None: as ``deterministic`` says).
+    :param managers: ``"replan"`` and/or ``"frozen"`` for hierarchical runs (flat runs: ``replan`` only).
+    :param until_below: stop each sweep at the first level where the best configuration's mean success (the expert
+        excluded) is below this fraction, in (0, 1); None: sweep to the maximum.
+    :param force_step: force sweep increment (N), with ``max_force``: levels 0, step, 2 step, … on every push body.
+    :param max_force: the force sweep's last level (N).
+    :param noise_step: noise sweep increment (std), with ``max_noise``.
+    :param max_noise: the noise sweep's last level.
+    :param models: already loaded models by run folder (not loaded again).
+    :return: ``rows``, ``aggregate``, ``summary_runs``, ``summary``, ``stops`` (:class:`SweepStop`), ``markdown``,
+        ``notes`` and the written ``files``.
+    :raises ValueError: on a bad magnitude, friction range, body, mode, manager setting or sweep argument, all
+        before anything is evaluated.
     """
     out = Path(out)
-    cells = columns(forces, noises, frictions)  # validates before any evaluation
-    rows = evaluate_runs(runs, forces, episodes, seed, deterministic, env_kwargs, verbose=verbose, noises=noises,
-                         frictions=frictions)  # fmt: skip
-    notes: list[str] = []
-    if expert:
-        first: dict[str, dict[str, Any]] = {}
-        for run_dir in find_runs(runs):
-            info = run_info(run_dir)
-            kwargs = {**info["env_kwargs"], **(env_kwargs or {})}
-            if info["env"] not in first:
-                first[info["env"]] = kwargs
-            elif kwargs != first[info["env"]]:
-                notes.append(f"{info['env']}: {run_dir} has env kwargs {kwargs}, the {EXPERT} row uses "
-                             f"{first[info['env']]} (those of the first run)")  # fmt: skip
-        for env_id, kwargs in first.items():
-            new, reason = evaluate_expert_rows(env_id, kwargs, cells, episodes, seed, verbose=verbose)
-            rows += new
-            if reason is not None:
-                notes.append(reason)
-        if not deterministic:
-            notes.append(f"runs act stochastically, the {EXPERT} row is deterministic")
-        for n in notes:
-            print(f"robustness: {n}", flush=True)
+    fraction, sweeps = check_sweeps(until_below, force_step, max_force, noise_step, max_noise)
+    if forces is None:
+        forces = (0.0,) if any(s.kind == "force" for s in sweeps) else (0.0, 5.0, 10.0, 15.0)
+    bodies = list(dict.fromkeys(_check_body(b) for b in ((push_bodies,) if isinstance(push_bodies, str) else push_bodies)))
+    settings = _settings(check_modes(modes, deterministic), check_managers(managers))
+    cells = columns(forces, noises, frictions, bodies)  # validates before any evaluation
+    if sweeps and Perturbation() not in cells:
+        cells.insert(0, Perturbation())  # every sweep starts unperturbed
+    run_dirs = find_runs(runs)
+    envs, env_notes = _envs_of(run_dirs, env_kwargs)
+    _check_bodies(envs, bodies)
+    evaluator = _Evaluator(episodes, seed, env_kwargs, True, verbose, models)
+    rows = evaluator.rows(run_dirs, cells, settings)
+    notes: list[str] = list(env_notes) if expert else []
+    expert_rows: dict[str, Any] = {}  # env id -> {cell: row}, or the reason there is no expert row
+
+    def expert_cells(env_id: str, wanted: Sequence[Perturbation]) -> list[dict[str, Any]]:
+        memo = expert_rows.setdefault(env_id, {})
+        if not expert or isinstance(memo, str):
+            return []
+        new, reason = evaluate_expert_rows(env_id, envs[env_id][0], [c for c in wanted if c not in memo], episodes, seed,
+                                           verbose=verbose)  # fmt: skip
+        if reason is not None:
+            expert_rows[env_id] = reason
+            notes.append(reason)
+            return []
+        memo.update((Perturbation.from_row(r), r) for r in new)
+        return [memo[c] for c in wanted]
+
+    for env_id in envs:
+        rows += expert_cells(env_id, cells)
+
+    def level_rows(env_id: str, dimension: str, level: float) -> list[dict[str, Any]]:
+        body = dimension.removeprefix("force-")
+        cell = Perturbation(noise=level) if dimension == "noise" else Perturbation(force=level, body=body)
+        return evaluator.rows(envs[env_id][1], [cell], settings) + expert_cells(env_id, [cell])
+
+    swept, stops = sweep_all(list(envs), sweeps, bodies, level_rows, fraction, verbose)
+    rows += swept
+    if expert and any(m != ACTION_MODES[0] for m, _ in settings):
+        notes.append(f"runs act stochastically, the {EXPERT} row is deterministic")
+    for n in notes:
+        print(f"robustness: {n}", flush=True)
+    return _write(_unique(rows), out, notes, stops)
+
+
+def _write(rows: list[dict[str, Any]], out: Path, notes: list[str], stops: list[SweepStop]) -> dict[str, Any]:
+    """The CSVs, figures and ``robustness.md`` of :func:`robustness`."""
     agg = aggregate(rows)
-    md = markdown_table(agg, notes)
     out.mkdir(parents=True, exist_ok=True)
-    files = [
-        write_rows(rows, out / "robustness_runs.csv", RUN_COLUMNS),
-        write_rows(agg, out / "robustness.csv", AGG_COLUMNS),
-    ]
+    files = [write_rows(rows, out / "robustness_runs.csv", RUN_COLUMNS), write_rows(agg, out / "robustness.csv", AGG_COLUMNS)]
+    curves, curve_files, curve_md, curve_notes = write_curves(rows, agg, out, stops)
+    notes += curve_notes
+    md = markdown_table(agg, notes) + curve_md
     (out / "robustness.md").write_text(md)
-    files.append(out / "robustness.md")
-    return {"rows": rows, "aggregate": agg, "markdown": md, "notes": notes, "files": files}
+    files += [*curve_files, out / "robustness.md"]
+    return {"rows": rows, "aggregate": agg, **curves, "stops": stops, "markdown": md, "notes": notes, "files": files}
+
+
+__all__ = ["AGG_COLUMNS", "CACHE_FILE", "HAND", "RUN_COLUMNS", "Perturbation", "aggregate", "check_managers",
+           "check_modes", "columns", "evaluate_expert_rows", "evaluate_runs", "markdown_table",
+           "robustness"]  # fmt: skip
