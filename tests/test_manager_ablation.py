@@ -74,6 +74,19 @@ def spy_worker(monkeypatch, policy) -> list[np.ndarray]:
     return goals
 
 
+def spy_manager(monkeypatch, policy) -> tuple[list[int], Any]:
+    """Count the manager's decisions (the batch size of each call); returns the counts and the spy put in place."""
+    calls: list[int] = []
+    own = policy.manager_goal
+
+    def manager_goal(obs, deterministic=False):
+        calls.append(obs.shape[0])
+        return own(obs, deterministic)
+
+    monkeypatch.setattr(policy, "manager_goal", manager_goal)
+    return calls, manager_goal
+
+
 def per_episode(goals: list[np.ndarray], recorder: Recorder) -> list[np.ndarray]:
     """Split the worker's goals into episodes (one per step of each recorded episode)."""
     out, i = [], 0
@@ -124,14 +137,7 @@ def test_zero_mode_gives_the_worker_the_goal_transition_of_a_zero_goal(monkeypat
 
 
 def test_frozen_mode_re_issues_the_first_decision_every_period(monkeypatch, umaze_model):
-    calls: list[int] = []
-    own = umaze_model.policy.manager_goal
-
-    def manager_goal(obs, deterministic=False):
-        calls.append(obs.shape[0])
-        return own(obs, deterministic)
-
-    monkeypatch.setattr(umaze_model.policy, "manager_goal", manager_goal)
+    calls, manager_goal = spy_manager(monkeypatch, umaze_model.policy)
     row, frozen, rec = run_mode(monkeypatch, umaze_model, "frozen")
     assert calls == [1, 1]  # the manager decided once per episode
     _, full, _ = run_mode(monkeypatch, umaze_model, "manager")
@@ -146,14 +152,7 @@ def test_frozen_mode_re_issues_the_first_decision_every_period(monkeypatch, umaz
 
 
 def test_held_mode_keeps_the_first_target_for_the_whole_episode(monkeypatch, umaze_model):
-    calls: list[int] = []
-    own = umaze_model.policy.manager_goal
-
-    def manager_goal(obs, deterministic=False):
-        calls.append(obs.shape[0])
-        return own(obs, deterministic)
-
-    monkeypatch.setattr(umaze_model.policy, "manager_goal", manager_goal)
+    calls, manager_goal = spy_manager(monkeypatch, umaze_model.policy)
     row, held, rec = run_mode(monkeypatch, umaze_model, "held")
     assert calls == [1, 1] and row["mode"] == "held"
     _, frozen, _ = run_mode(monkeypatch, umaze_model, "frozen")
