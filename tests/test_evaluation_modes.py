@@ -206,3 +206,33 @@ def test_per_step_regression_benchmark_times_both_trees_and_rejects_a_bad_varian
         text=True,
     )
     assert no_tree.returncode != 0 and "no sb3_hier/__init__.py" in no_tree.stderr
+
+
+class _Toggling:
+    """A stand-in env whose success holds only at the steps listed for each reset seed (5 steps per episode)."""
+
+    def __init__(self, success_steps: dict[int, set[int]]) -> None:
+        self.success_steps, self.seed, self.t = success_steps, 0, 0
+
+    def reset(self, seed: int = 0):
+        self.seed, self.t = seed, 0
+        return np.zeros(2, dtype=np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        info = {"is_success": self.t in self.success_steps[self.seed]}
+        return np.zeros(2, dtype=np.float32), 1.0, False, self.t == 5, info
+
+
+class _Still:
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros(1, dtype=np.float32), state
+
+
+def test_success_counts_any_step_and_final_success_only_the_last_one():
+    # episode 0: success at step 2 only (stacked, then knocked off); 1: from step 3 to the end; 2: never
+    env = _Toggling({100: {2}, 101: {3, 4, 5}, 102: set()})
+    res = evaluate_success(_Still(), env, n_episodes=3, seed=100)
+    assert res["success_rate"] == pytest.approx(2 / 3)
+    assert res["final_success_rate"] == pytest.approx(1 / 3)
+    assert res["mean_length"] == 5 and res["mean_return"] == 5

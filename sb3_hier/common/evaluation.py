@@ -20,7 +20,8 @@ def evaluate_success(
 
     Uses ``predict(obs, state, episode_start, deterministic)``, so a hierarchical model's goals live in ``state``
     (fresh at each episode start) and a flat model simply ignores it. An episode counts as a success when
-    ``info["is_success"]`` was true at any step.
+    ``info["is_success"]`` was true at any step (robomimic's convention); ``final_success_rate`` counts only the
+    episodes in which it is still true at the last step (the cube still stacked when the episode ends).
 
     :param model: an SB3 (or sb3_hier) model.
     :param env: a registered env id or an env instance (not closed when given as an instance).
@@ -30,7 +31,7 @@ def evaluate_success(
     :param manager_deterministic: hierarchical models only: the manager's mode when it differs from
         ``deterministic`` (``False`` with ``deterministic=True``: sampled sub-goals, deterministic worker); ``None``
         follows ``deterministic``. Refused for flat models, which have no manager.
-    :return: ``success_rate``, ``mean_return``, ``mean_length`` and ``episodes``.
+    :return: ``success_rate``, ``final_success_rate``, ``mean_return``, ``mean_length`` and ``episodes``.
     """
     kwargs = {}
     if manager_deterministic is not None:
@@ -39,21 +40,23 @@ def evaluate_success(
         kwargs["manager_deterministic"] = manager_deterministic
     own_env = isinstance(env, str)
     eval_env = gym.make(env) if isinstance(env, str) else env
-    successes, returns, lengths = [], [], []
+    successes, finals, returns, lengths = [], [], [], []
     try:
         for k in range(n_episodes):
             obs, _ = eval_env.reset(seed=seed + k)
             state, start = None, np.array([True])
-            done, total, success, steps = False, 0.0, False, 0
+            done, total, success, last, steps = False, 0.0, False, False, 0
             while not done:
                 action, state = model.predict(obs, state=state, episode_start=start, deterministic=deterministic, **kwargs)
                 obs, reward, terminated, truncated, info = eval_env.step(action)
                 start = np.array([False])
                 total += float(reward)
                 steps += 1
-                success = success or bool(info.get("is_success", False))
+                last = bool(info.get("is_success", False))
+                success = success or last
                 done = terminated or truncated
             successes.append(success)
+            finals.append(last)
             returns.append(total)
             lengths.append(steps)
     finally:
@@ -61,6 +64,7 @@ def evaluate_success(
             eval_env.close()
     return {
         "success_rate": float(np.mean(successes)),
+        "final_success_rate": float(np.mean(finals)),
         "mean_return": float(np.mean(returns)),
         "mean_length": float(np.mean(lengths)),
         "episodes": n_episodes,

@@ -20,7 +20,8 @@ with require("zoo", feature=__name__):
 
 #: how a hierarchical model's manager acts during an evaluation: as trained, or holding its first sub-goal
 MANAGERS = ("replan", "frozen")
-RESULT_COLUMNS = ["force", "noise", "friction", "deterministic", "success_rate", "mean_return", "mean_length", "episodes"]
+RESULT_COLUMNS = ["force", "noise", "friction", "deterministic", "success_rate", "final_success_rate", "mean_return",
+                  "mean_length", "episodes"]  # fmt: skip
 
 
 def run_info(path: str | Path) -> dict[str, Any]:
@@ -133,6 +134,7 @@ def evaluate(
                 "friction": "" if friction is None else f"{friction[0]}-{friction[1]}",
                 "deterministic": deterministic,
                 "success_rate": res["success_rate"],
+                "final_success_rate": res["final_success_rate"],
                 "mean_return": res["mean_return"],
                 "mean_length": res["mean_length"],
                 "episodes": episodes,
@@ -176,9 +178,11 @@ def write_rows(rows: list[dict[str, Any]], path: str | Path, columns: Sequence[s
 
 def format_rows(rows: list[dict[str, Any]]) -> str:
     """A small text table of evaluation rows."""
-    lines = [f"{'force (N)':>9}  {'success':>7}  {'return':>9}  {'length':>7}"]
+    lines = [f"{'force (N)':>9}  {'success':>7}  {'at end':>7}  {'return':>9}  {'length':>7}"]
     for r in rows:
-        lines.append(f"{r['force']:>9.1f}  {r['success_rate']:>7.2f}  {r['mean_return']:>9.2f}  {r['mean_length']:>7.1f}")
+        final = r.get("final_success_rate", float("nan"))
+        lines.append(f"{r['force']:>9.1f}  {r['success_rate']:>7.2f}  {final:>7.2f}  {r['mean_return']:>9.2f}  "
+                     f"{r['mean_length']:>7.1f}")  # fmt: skip
     return "\n".join(lines)
 
 
