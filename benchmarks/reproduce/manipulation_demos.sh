@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # Stack and Pick-and-Place with demonstrations: the zoo_configs/demos entries (each task's zoo entry plus 100 episodes
 # of the scripted expert with 10 % action noise, recorded into the run folder, half of every batch drawn from them,
-# learning_starts 1000), hsac and sac side by side, one torch thread each; every evaluation (10 deterministic and 10
+# behaviour cloning without the Q-filter, demo actions 0.02 inside the bounds, learning_starts 1000), hsac and sac side by side, one torch thread each; every evaluation (10 deterministic and 10
 # stochastic episodes every 10k steps) checkpoints model + replay buffers (demonstrations included), so running the
 # script again resumes. Then the curves, the shareable part of each run folder, and the manager ablation of every
-# HSAC seed (sb3-hier evaluate --manager-ablation, 50 episodes per mode). Seed paper: 10M steps x 5 seeds.
+# HSAC seed (sb3-hier evaluate --manager-ablation, 50 episodes per mode) and the sub-goal timeline of two episodes of
+# HSAC seed 0. Seed paper: 10M steps x 5 seeds.
 # Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace; RUN_ROOT=..., STEPS=..., SEEDS=...)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
-STEPS=${STEPS:-150000}
+STEPS=${STEPS:-60000}
 SEEDS=${SEEDS:-0 1 2}
 case ${1:-} in
   stack) env=sb3_hier/PandaStack-v0; title="Panda Stack (OSC_POSITION, horizon 150) with 100 demonstrations" ;;
@@ -34,3 +35,4 @@ for seed in $SEEDS; do
   run="$RUNS/hsac/${slug}_$seed"
   sb3-hier evaluate "$run" --manager-ablation --episodes 50 --out "$OUT/manager_ablation_seed$seed.csv"
 done
+sb3-hier plot-subgoals "$RUNS/hsac/${slug}_0" --episodes 2 --out "$OUT/subgoals_hsac_seed0.png"

@@ -3,9 +3,11 @@
 # hand-displacement sub-goals of +-0.2 m per c = 10 steps, HIRO's manager schedule, sliding windows, the manager's
 # alpha bounded at 0.1, the env reward for the worker) plus `demonstrations`: 100 episodes of the scripted expert
 # with Gaussian action noise (10 % of the action range), recorded into the run folder and loaded into both
-# levels' buffers, half of every batch drawn from them (RLPD's symmetric sampling), and the Q-filtered
-# behaviour-cloning loss at both levels, weight 1 (Nair et al. 2018; seed 0 on Stack: first stacks at 20k-30k with it,
-# none by 20k-30k without, docs/benchmarks.md). Read by
+# levels' buffers, half of every batch drawn from them (RLPD's symmetric sampling), the stored actions kept 0.02
+# inside the action bounds (flat SAC's alpha diverges on the expert's +-1 gripper commands otherwise), and the
+# behaviour-cloning loss at both levels, weight 1, on every demo row (Nair et al. 2018 without their Q-filter: it kept
+# only ~15 % of the rows here and Stack was not learned with it by 60k; without it both algorithms stack,
+# docs/benchmarks.md). Read by
 # `sb3-hier train --algo hsac --config zoo_configs/demos/hsac.yml` (rl-zoo3 has no `demonstrations` key).
 default: &default
   n_timesteps: !!float 3e5
@@ -35,7 +37,7 @@ default: &default
     env_reward_weight: 1.0
   policy_kwargs: "dict(net_arch=[256, 256])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
-  demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.5, bc_weight=1.0)"
+  demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.5, bc_weight=1.0, bc_q_filter=False, action_margin=0.02)"
 
 sb3_hier/PandaStack-v0:
   <<: *default

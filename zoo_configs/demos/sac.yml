@@ -13,7 +13,7 @@ default: &default
   learning_starts: 1000
   policy_kwargs: "dict(net_arch=[256, 256])"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
-  demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.5, bc_weight=1.0)"
+  demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.5, bc_weight=1.0, bc_q_filter=False, action_margin=0.02)"
 
 sb3_hier/PandaStack-v0:
   <<: *default
