@@ -195,7 +195,8 @@ def _robustness_curves(agg: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str]
     for r in agg:
         c = Perturbation.from_row(r)
         setting = (str(r["algo"]), str(r.get("mode") or "deterministic"), str(r.get("manager") or "replan"))
-        point = (c.magnitude, 100 * float(r["success_mean"]), 100 * float(r["success_ci95"]), int(float(r["n_seeds"])))
+        seeds = int(float(r.get("n_seeds") or 1))  # hand-written or old tables may leave it out
+        point = (c.magnitude, 100 * float(r["success_mean"]), 100 * float(r["success_ci95"]), seeds)
         if c.dimension != COMBINED:
             points.append((str(r["env"]), c.dimension, setting, point))
     dims = {(env, dim) for env, dim, _, _ in points if dim != NONE}
@@ -220,12 +221,12 @@ def plot_robustness(agg: Sequence[Mapping[str, Any]], path: str | Path, dimensio
     """
     from sb3_hier.experiments.robustness_curves import EXPERT, dimension_label, setting_label, setting_order
 
+    plt = _pyplot()  # first: without the extra, say so before reading the rows
     curves = _robustness_curves(agg)
     panels = sorted(k for k in curves if dimensions is None or k[1] in dimensions)
     if not panels:
         raise ValueError(f"dimensions={list(dimensions or [])}: none in the rows; they have {sorted({d for _, d in curves})}")
     envs, dims = sorted({e for e, _ in panels}), sorted({d for _, d in panels})
-    plt = _pyplot()
     # one legend for the figure, outside the panels, so that no panel's curves hide behind it
     fig, axes = plt.subplots(len(envs), len(dims), figsize=(5 * len(dims) + 2.5, 3.8 * len(envs)), squeeze=False,
                              layout="constrained")  # fmt: skip

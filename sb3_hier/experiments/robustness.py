@@ -1,11 +1,11 @@
 """``sb3-hier robustness``: the seed's Table 2 — success % per algorithm and perturbation, mean and 95 % CI over seeds —
 and robustness curves to the breaking point (docs/experiments.md).
 
-Columns (:class:`~sb3_hier.experiments.perturbations.Perturbation`): each force level (``ForceDisturbance``, N) on each push body (the hand, the task's
-object, a named MuJoCo body), then each sensor-noise std (``SensorNoise`` on every observation entry) and friction
-scale range (``FrictionRandomization``), the last two at 0 N. Rows: each algorithm per action mode and, for
-hierarchical runs, manager setting (``replan``, or ``frozen``: the episode's first target s + g held,
-:class:`~sb3_hier.common.ablation.AblatedManager`); with ``expert=True`` also the scripted policy
+Columns (:class:`~sb3_hier.experiments.perturbations.Perturbation`): each force level (``ForceDisturbance``, N) on
+each push body (the hand, the task's object, a named MuJoCo body), then each sensor-noise std (``SensorNoise`` on
+every observation entry) and friction scale range (``FrictionRandomization``), the last two at 0 N. Rows: each
+algorithm per action mode and, for hierarchical runs, manager setting (``replan``, or ``frozen``: the episode's
+first target s + g held, :class:`~sb3_hier.common.ablation.AblatedManager`); with ``expert=True`` also the scripted policy
 (:class:`~sb3_hier.envs.experts.ScriptedExpert`, not cached) on the env kwargs of each env's first run. Every cell
 uses the same seeded episodes. Per-run results are cached in the run folder (``robustness.json``; a force-only column
 on the hand with a re-planning manager keeps the key ``force=F|episodes=E|seed=S|deterministic=D``), so re-running

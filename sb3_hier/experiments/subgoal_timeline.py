@@ -23,6 +23,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sb3_hier.common.extras import require
 from sb3_hier.experiments.subgoals import SubgoalEpisode, _episode_line, _pyplot
 
 #: at most this many goal dims get a panel (the first ones)
@@ -72,7 +73,8 @@ def plot_subgoal_timeline(
     if not episodes:
         raise ValueError("episodes: need at least one recorded episode")
     plt = _pyplot()
-    from matplotlib.patches import Patch
+    with require("plots", feature="sb3-hier plot-subgoals"):
+        from matplotlib.patches import Patch
 
     ep0 = episodes[0]
     k = min(ep0.positions.shape[1], MAX_DIMS)
