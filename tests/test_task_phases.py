@@ -92,3 +92,16 @@ def test_auto_view_is_the_timeline_on_panda_and_bad_views_are_refused(lift_model
     assert plane["png"].read_bytes() != timeline["png"].read_bytes()
     with pytest.raises(ValueError, match="--view 'map'"):
         plot_subgoals(path, out=tmp_path / "x.png", view="map", **kwargs)
+
+
+def test_goal_dims_are_named_from_the_env_goal_spec(lift_model):
+    from sb3_hier.experiments.subgoals import goal_dim_labels
+
+    model, env = lift_model
+    dims = model.policy.goal_box.dims
+    labels = goal_dim_labels(env, dims)
+    # Lift's default sub-goal: the hand's and the cube's positions, named and indexed as the observation lays them out
+    blocks = ["eef_pos"] * 3 + ["cube_pos"] * 3
+    assert labels == [f"{b}_{axis} (obs[{int(d)}])" for b, axis, d in zip(blocks, "xyzxyz", dims)]
+    assert list(dims[:3]) == list(env.unwrapped.obs_indices("eef_pos"))
+    assert goal_dim_labels(None, dims) == [f"obs[{int(d)}]" for d in dims]

@@ -24,23 +24,12 @@ import gymnasium as gym
 import numpy as np
 
 from sb3_hier.common.extras import require
-from sb3_hier.experiments.subgoals import SubgoalEpisode, _episode_line, _pyplot
+from sb3_hier.experiments.subgoals import SubgoalEpisode, _episode_line, _pyplot, goal_dim_labels, save_figure
 
 #: at most this many goal dims get a panel (the first ones)
 MAX_DIMS = 6
 #: background colour of each phase, by its position in the task's phase list
 PHASE_COLORS = ("#f2f2f2", "#fde9c9", "#d6eaf8", "#d5f5e3", "#f5d5e8")
-
-
-def _dim_names(env: gym.Env | None, goal_dims: np.ndarray) -> list[str]:
-    spec = getattr(env.unwrapped, "goal_spec", None) if env is not None else None
-    names = list(getattr(spec, "names", None) or [])
-    dims = [int(d) for d in getattr(spec, "dims", ())]
-    out = []
-    for d in goal_dims:
-        name = names[dims.index(int(d))] if int(d) in dims and len(names) == len(dims) else None
-        out.append(f"{name} (obs[{int(d)}])" if name else f"obs[{int(d)}]")
-    return out
 
 
 def _shade_phases(ax: Any, ep: SubgoalEpisode) -> None:
@@ -81,7 +70,7 @@ def plot_subgoal_timeline(
     n = len(episodes)
     fig, axes = plt.subplots(k, n, figsize=(6.5 * n + 0.5, 1.9 * k + 1.4), squeeze=False, sharex="col",
                              layout="constrained")  # fmt: skip
-    labels = _dim_names(env, ep0.goal_dims)
+    labels = goal_dim_labels(env, ep0.goal_dims)
     for col, ep in enumerate(episodes):
         steps = np.arange(ep.positions.shape[0])
         for row in range(k):
@@ -109,11 +98,7 @@ def plot_subgoal_timeline(
         handles.append(Patch(color=PHASE_COLORS[p % len(PHASE_COLORS)]))
         names.append(f"phase: {ep0.phase_names[p]}")
     fig.legend(handles, names, fontsize=8, loc="outside lower center", ncol=min(len(names), 7), frameon=False)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 __all__ = ["MAX_DIMS", "plot_subgoal_timeline"]

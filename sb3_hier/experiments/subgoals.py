@@ -304,15 +304,31 @@ def _pyplot() -> Any:
     return plt
 
 
-def _axis_labels(env: gym.Env | None, goal_dims: np.ndarray) -> tuple[str, str]:
+def goal_dim_labels(env: gym.Env | None, goal_dims: np.ndarray) -> list[str]:
+    """One axis label per goal dim: ``"<name> (obs[d])"`` from the env's ``goal_spec`` where it names them, else
+    ``"obs[d]"``.
+
+    :param env: the env (or None: indices only).
+    :param goal_dims: observation indices of the goal dims.
+    """
     spec = getattr(env.unwrapped, "goal_spec", None) if env is not None else None
     names = list(getattr(spec, "names", None) or [])
     dims = [int(d) for d in getattr(spec, "dims", ())]
     labels = []
-    for d in goal_dims[:2]:
+    for d in goal_dims:
         name = names[dims.index(int(d))] if int(d) in dims and len(names) == len(dims) else None
         labels.append(f"{name} (obs[{int(d)}])" if name else f"obs[{int(d)}]")
-    return labels[0], labels[1]
+    return labels
+
+
+def save_figure(fig: Any, path: str | Path) -> Path:
+    """Write ``fig`` as a PNG at ``path`` (parents created) and close it."""
+    plt = _pyplot()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 def _draw_episode(ax: Any, ep: SubgoalEpisode, walls: Sequence[Rectangle] | None, drift: bool, cmap: Any, norm: Any) -> None:
@@ -413,7 +429,7 @@ def plot_subgoal_episodes(
     fig, axes = plt.subplots(rows, cols, figsize=(6.0 * cols + 1.0, 5.6 * rows + 0.6), squeeze=False, layout="constrained")
     cmap = plt.get_cmap("viridis")
     norm = Normalize(0, max(ep.length for ep in episodes))
-    xlabel, ylabel = _axis_labels(env, episodes[0].goal_dims)
+    xlabel, ylabel = goal_dim_labels(env, episodes[0].goal_dims[:2])
     ep0 = episodes[0]
     head = title or f"{env_id or 'env'} · {ep0.mode} · sub-goals every c = {ep0.manager_period} steps"
     for i, ax in enumerate(axes.flat):
@@ -433,11 +449,7 @@ def plot_subgoal_episodes(
     fig.legend(handles, labels, fontsize=8, loc="outside lower center", ncol=3 if n == 1 else len(labels), frameon=False)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=norm)
     fig.colorbar(sm, ax=[a for a in axes.flat if a.get_visible()], shrink=0.8, label="step")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_subgoals(
@@ -519,9 +531,11 @@ __all__ = [
     "SubgoalEpisode",
     "VIEWS",
     "env_goal",
+    "goal_dim_labels",
     "maze_walls",
     "plot_subgoal_episodes",
     "plot_subgoals",
     "record_episode",
     "record_episodes",
+    "save_figure",
 ]
