@@ -30,6 +30,7 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.vec_env import VecEnv
 
+from sb3_hier.common.evaluation import seeded_torch
 from sb3_hier.common.goals import goal_transition
 from sb3_hier.common.policies import HierarchicalPolicy, HierarchyState
 
@@ -198,18 +199,6 @@ class AblatedManager:
                                       **kwargs)  # fmt: skip
 
 
-@contextlib.contextmanager
-def _seeded_torch(seed: int | None, device: th.device) -> Iterator[None]:
-    """Seed torch's sampling inside the block and restore the global generator(s) after it (``None``: untouched)."""
-    if seed is None:
-        yield
-        return
-    devices = [device.index if device.index is not None else th.cuda.current_device()] if device.type == "cuda" else []
-    with th.random.fork_rng(devices=devices):
-        th.manual_seed(seed)
-        yield
-
-
 @dataclass
 class _Windows:
     """Per c-step window: the change asked for at its decision and the change still asked for at its end."""
@@ -241,7 +230,7 @@ def _run_mode(
         for k in range(n_episodes):
             if goals is not None:
                 goals.start_episode(k)
-            with _seeded_torch(None if deterministic else seed + k, policy.device):
+            with seeded_torch(None if deterministic else seed + k, policy.device):
                 obs, _ = env.reset(seed=seed + k)
                 state: HierarchyState | None = None
                 start = np.array([True])

@@ -2,10 +2,30 @@
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch as th
+
+
+@contextlib.contextmanager
+def seeded_torch(seed: int | None, device: th.device) -> Iterator[None]:
+    """Seed torch's sampling inside the block and restore the global generator(s) after it (``None``: untouched), so
+    that a seeded stochastic evaluation leaves training's random stream as it was.
+
+    :param seed: the seed, or None to leave torch alone.
+    :param device: the model's device (its CUDA generator is forked too).
+    """
+    if seed is None:
+        yield
+        return
+    devices = [device.index if device.index is not None else th.cuda.current_device()] if device.type == "cuda" else []
+    with th.random.fork_rng(devices=devices):
+        th.manual_seed(seed)
+        yield
 
 
 def evaluate_success(

@@ -16,16 +16,15 @@ follows g' = s + g − s' (HIRO eq. 2), which keeps the target fixed: the per-st
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch as th
 
+from sb3_hier.common.evaluation import seeded_torch
 from sb3_hier.common.extras import require
 from sb3_hier.common.policies import HierarchicalPolicy
 from sb3_hier.envs.phases import phase_names, task_phase
@@ -184,15 +183,6 @@ def maze_walls(env: gym.Env) -> list[Rectangle] | None:
     return walls
 
 
-@contextlib.contextmanager
-def _seeded_torch(seed: int, device: th.device) -> Iterator[None]:
-    """Seed torch's sampling for a block and restore the global generator(s) afterwards."""
-    devices = [device.index if device.index is not None else th.cuda.current_device()] if device.type == "cuda" else []
-    with th.random.fork_rng(devices=devices):
-        th.manual_seed(seed)
-        yield
-
-
 def _goal_position(model: Any, obs: Any, state: Any) -> np.ndarray:
     # the goal dims of an observation, read the way predict reads them (its first state entry); the action is unused
     _, new_state = model.predict(obs, state=state, episode_start=np.array([False]), deterministic=True,
@@ -222,7 +212,7 @@ def record_episode(model: Any, env: gym.Env, seed: int = 10_000, mode: str = "de
     positions, decisions, relative, targets, held, actions, rewards = [], [], [], [], [], [], []
     names = _phase_names(env)
     phases: list[int] = []
-    with _seeded_torch(seed, policy.device):
+    with seeded_torch(seed, policy.device):
         obs, _ = env.reset(seed=seed)
         goal = env_goal(env)
         if names:
