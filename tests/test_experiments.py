@@ -398,6 +398,14 @@ def test_evaluate_robustness_plot_package_load(swept, tmp_path, capsys):
     )
     (hit,) = steps_to_success([copy])
     assert (hit["timesteps"], hit["wall_seconds"]) == (200, 2.5)
+    # plot --threshold: counted to another success rate, written in the CSV's threshold column
+    assert main(["plot", str(copy), "--out", str(tmp_path / "half"), "--threshold", "0.5"]) == 0
+    (half,) = _csv(tmp_path / "half" / "steps_to_success.csv")
+    assert (half["threshold"], half["timesteps"], half["wall_seconds"]) == ("0.5", "100", "1.0")
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["plot", str(copy), "--out", str(tmp_path / "bad"), "--threshold", "1.5"])
+    assert "threshold=1.5: must be a success rate in (0, 1]" in capsys.readouterr().err
 
     # package (offline) and load back
     pkg = tmp_path / "pkg"

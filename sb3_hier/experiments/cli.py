@@ -182,7 +182,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     from sb3_hier.experiments.plot import plot
 
-    files = plot(args.runs, args.out, args.robustness, args.title)
+    files = plot(args.runs, args.out, args.robustness, args.title, args.threshold)
     print("written " + ", ".join(map(str, files)))
     return 0
 
@@ -339,6 +339,8 @@ def add_commands(sub: Any) -> None:
     p.add_argument("--robustness", default=None,
                    help="robustness.csv to chart: success vs magnitude, a panel per env and perturbation kind")  # fmt: skip
     p.add_argument("--title", default=None)
+    p.add_argument("--threshold", type=float, default=0.9,
+                   help="success rate steps_to_success.csv counts env steps and wall time to (default 0.9)")  # fmt: skip
     p.set_defaults(func=cmd_plot)
 
     g = sub.add_parser("plot-subgoals", help="one seeded evaluation episode with the manager's sub-goals, PNG")

@@ -273,26 +273,30 @@ def plot(
     out: str | Path = "results",
     robustness_csv: str | Path | None = None,
     title: str | None = None,
+    threshold: float = 0.9,
 ) -> list[Path]:
-    """Write ``learning_curves.png``, ``learning_curves.csv`` and ``steps_to_success.csv`` (steps and wall time to 90 %
-    deterministic success per run, :func:`steps_to_success`) when runs are given, and ``robustness.png`` (success vs
-    magnitude, a panel per env and perturbation dimension, :func:`plot_robustness`).
+    """Write ``learning_curves.png``, ``learning_curves.csv`` and ``steps_to_success.csv`` (steps and wall time to
+    ``threshold`` deterministic success per run, :func:`steps_to_success`) when runs are given, and ``robustness.png``
+    (success vs magnitude, a panel per env and perturbation dimension, :func:`plot_robustness`).
 
     :param runs: run folders or sweep roots.
     :param out: output folder.
     :param robustness_csv: a ``robustness.csv`` from ``sb3-hier robustness`` (optional).
     :param title: learning-curve figure title.
-    :raises ValueError: when neither runs nor a robustness CSV are given.
+    :param threshold: the success rate ``steps_to_success.csv`` counts steps to, in (0, 1].
+    :raises ValueError: when neither runs nor a robustness CSV are given, or a threshold outside (0, 1].
     """
     if not runs and robustness_csv is None:
         raise ValueError("plot: give run folders and/or --robustness robustness.csv")
+    if not 0.0 < threshold <= 1.0:
+        raise ValueError(f"threshold={threshold!r}: must be a success rate in (0, 1]")
     out = Path(out)
     files = []
     if runs:
         rows = learning_curves(runs)
         files.append(write_rows(rows, out / "learning_curves.csv", CURVE_COLUMNS))
         files.append(plot_learning_curves(rows, out / "learning_curves.png", title))
-        files.append(write_rows(steps_to_success(runs), out / "steps_to_success.csv", STEPS_COLUMNS))
+        files.append(write_rows(steps_to_success(runs, threshold), out / "steps_to_success.csv", STEPS_COLUMNS))
     if robustness_csv is not None:
         files.append(plot_robustness(read_csv(robustness_csv), out / "robustness.png"))
     return files
