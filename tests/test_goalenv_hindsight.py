@@ -9,6 +9,7 @@ buffer's layout. One test runs the real gymnasium-robotics PointMaze.
 from __future__ import annotations
 
 import pickle
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -26,6 +27,8 @@ from sb3_hier.common.her import GoalEnvLayout, HerOptions, relabel_env_goals
 from sb3_hier.common.relabel import hindsight_action_goals
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.experiments import config as cfg
+
+ROOT = Path(__file__).resolve().parents[1]
 
 HORIZON, C = 12, 5  # segments of 5, 5 and 2 steps per episode
 KW = dict(
@@ -517,6 +520,27 @@ def test_her_replay_buffer_by_name_in_a_config():
     assert hp["replay_buffer_class"] is HerReplayBuffer and hp["replay_buffer_kwargs"] == {"n_sampled_goal": 4}
     with pytest.raises(cfg.ConfigError, match=r"replay_buffer_class='Her': .*valid: DictReplayBuffer, HerReplayBuffer"):
         cfg.resolve("sac", {"replay_buffer_class": "Her"})
+
+
+def test_a_flat_sac_her_run_is_evaluated_from_its_folder(tmp_path, capsys):
+    """SB3 loads a HerReplayBuffer model only with an env: ``sb3-hier evaluate`` passes the run's."""
+    pytest.importorskip("gymnasium_robotics")
+    from sb3_hier.__main__ import main
+    from sb3_hier.experiments.evaluate import load_model
+    from sb3_hier.experiments.train import train
+
+    run = tmp_path / "sac_her"
+    small = {"learning_starts": 310, "batch_size": 8, "policy_kwargs": "dict(net_arch=[8])"}
+    train("sac", "sb3_hier/PointMaze_UMaze-v3", run, timesteps=320, config=ROOT / "zoo_configs/her/sac.yml", hparams=small)
+    model, _ = load_model(run)
+    assert isinstance(model.replay_buffer, HerReplayBuffer)
+    out = tmp_path / "final.csv"
+    assert main(["evaluate", str(run), "--episodes", "1", "--out", str(out)]) == 0
+    assert out.read_text().splitlines()[1].startswith("0.0,0.0,,True,")
+    bare = tmp_path / "bare.zip"
+    bare.write_bytes((run / "model.zip").read_bytes())
+    with pytest.raises(cfg.ConfigError, match="trained with HerReplayBuffer.*env=..."):
+        load_model(bare, algo="sac")
 
 
 def test_a_stored_segment_knows_its_episode():

@@ -8,7 +8,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.save_util import load_from_zip_file
 
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.common.extras import require
@@ -44,21 +46,40 @@ def run_info(path: str | Path) -> dict[str, Any]:
     return info
 
 
+def _uses_her_buffer(model_zip: Path) -> bool:
+    """Whether a saved model was trained with SB3's ``HerReplayBuffer`` (SB3 then loads it only with an env)."""
+    data, _, _ = load_from_zip_file(model_zip, load_data=True, device="cpu")
+    buffer_class = (data or {}).get("replay_buffer_class")
+    return isinstance(buffer_class, type) and issubclass(buffer_class, HerReplayBuffer)
+
+
 def load_model(path: str | Path, algo: str | None = None, device: str = "auto") -> tuple[BaseAlgorithm, dict[str, Any]]:
     """Load the model of a run folder (or a zip; ``algo`` needed outside a run folder).
+
+    A model trained with SB3's ``HerReplayBuffer`` (flat SAC on a GoalEnv) is loaded with its run's env, which SB3
+    requires for that buffer.
 
     :param path: run folder or model zip.
     :param algo: algorithm name (overrides the run's).
     :param device: torch device.
     :return: ``(model, run_info)``.
-    :raises ConfigError: when the algorithm is unknown or cannot be found out.
+    :raises ConfigError: when the algorithm is unknown or cannot be found out, or a ``HerReplayBuffer`` model is
+        outside a run folder (its env is unknown).
     """
     info = run_info(path)
     name = algo or info["algo"]
     if name is None:
         raise cfg.ConfigError(f"{str(path)!r} is not in a run folder: pass --algo ({', '.join(sorted(cfg.ALGOS))})")
     info["algo"] = name
-    return cfg.check_algo(name).load(info["model"], device=device), info
+    env = None
+    if _uses_her_buffer(info["model"]):
+        if info["env"] is None:
+            raise cfg.ConfigError(
+                f"{str(path)!r} was trained with HerReplayBuffer, which SB3 loads only with its env, and it is not in a "
+                "run folder that names the env: load it in Python with <Algo>.load(path, env=...)"
+            )
+        env = make_env(info["env"], info["env_kwargs"])
+    return cfg.check_algo(name).load(info["model"], env=env, device=device), info
 
 
 def _checked_model(
