@@ -4,8 +4,8 @@
 # the manager's env goal, worker hindsight on its sub-goals: zoo_configs/her/hsac.yml), same networks (256x256) and
 # budget, on the sparse sb3_hier/PointMaze_UMaze-v3 and sb3_hier/PointMaze_Medium-v3 (reward 1 at the goal, where the
 # episode ends; a random goal cell per episode): 3 seeds x 50k steps on the U-maze and 100k on the Medium maze, 20
-# deterministic evaluation episodes every 5k. Every run checkpoints model + replay buffers at each evaluation and resumes from there when the script is run
-# again (finished runs are skipped); two runs at a time, one torch thread each. Then the final evaluations, the
+# deterministic evaluation episodes every 5k. Every run checkpoints model + replay buffers at each evaluation and
+# resumes from there when the script is run again (finished runs are skipped); two runs at a time, one torch thread each. Then the final evaluations, the
 # hierarchy's manager ablation and the learning curves in results/goalenv_her/<maze>; the run folders and their logs
 # stay under RUN_ROOT.
 # Usage: bash benchmarks/reproduce/goalenv_her.sh    (RUN_ROOT=... for the run folders, default runs/;

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import csv
 import json
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from stable_baselines3 import HerReplayBuffer
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.save_util import load_from_zip_file
+from stable_baselines3.common.save_util import json_to_data
 
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.common.extras import require
@@ -48,8 +49,9 @@ def run_info(path: str | Path) -> dict[str, Any]:
 
 def _uses_her_buffer(model_zip: Path) -> bool:
     """Whether a saved model was trained with SB3's ``HerReplayBuffer`` (SB3 then loads it only with an env)."""
-    data, _, _ = load_from_zip_file(model_zip, load_data=True, device="cpu")
-    buffer_class = (data or {}).get("replay_buffer_class")
+    with zipfile.ZipFile(model_zip) as archive:  # the data entry only: the weights are loaded once, by load()
+        data = json_to_data(archive.read("data").decode()) if "data" in archive.namelist() else {}
+    buffer_class = data.get("replay_buffer_class")
     return isinstance(buffer_class, type) and issubclass(buffer_class, HerReplayBuffer)
 
 
