@@ -263,6 +263,8 @@ def umaze_runs(tmp_path_factory):
           eval_episodes=1)  # fmt: skip
     train("sac", UMAZE, root / "sac_0", timesteps=60, hparams=TINY, env_kwargs={"horizon": HORIZON}, eval_freq=0,
           eval_episodes=1)  # fmt: skip
+    train("ddpg", UMAZE, root / "ddpg_0", timesteps=60, hparams=TINY, env_kwargs={"horizon": HORIZON}, eval_freq=0,
+          eval_episodes=1)  # fmt: skip
     return root
 
 
@@ -291,16 +293,17 @@ def test_frozen_manager_keeps_the_first_goal_as_the_ablation_does(umaze_runs, mo
     assert by_manager["frozen"]["mean_return"] != pytest.approx(by_manager["replan"]["mean_return"])
 
 
-def test_modes_and_managers_give_rows_and_flat_runs_only_replan(umaze_runs, tmp_path, capsys):
+def test_modes_and_managers_give_rows_flat_runs_only_replan_ddpg_only_deterministic(umaze_runs, tmp_path, capsys):
     argv = ["robustness", str(umaze_runs), "--force", "0", "--episodes", "2", "--modes", "deterministic", "stochastic",
             "--manager", "replan", "frozen", "--out", str(tmp_path / "rob")]  # fmt: skip
     assert main(argv) == 0
     rows = _csv(tmp_path / "rob" / "robustness_runs.csv")
     settings = {(r["algo"], r["mode"], r["manager"]) for r in rows}
+    # DDPG's policy does not sample: its stochastic cell would repeat the deterministic one, so it has none
     assert settings == {("hsac", m, g) for m in ("deterministic", "stochastic") for g in ("replan", "frozen")} | {
-        ("sac", "deterministic", "replan"), ("sac", "stochastic", "replan")}  # fmt: skip
+        ("sac", "deterministic", "replan"), ("sac", "stochastic", "replan"), ("ddpg", "deterministic", "replan")}  # fmt: skip
     agg = _csv(tmp_path / "rob" / "robustness.csv")
-    assert len(agg) == 6 and all(a["n_seeds"] == "1" for a in agg)
+    assert len(agg) == 7 and all(a["n_seeds"] == "1" for a in agg)
     hsac = {(r["mode"], r["manager"]): float(r["mean_return"]) for r in rows if r["algo"] == "hsac"}
     model, _ = load_model(umaze_runs / "hsac_0")
     env = gym.make(UMAZE, horizon=HORIZON)

@@ -312,7 +312,8 @@ def add_commands(sub: Any) -> None:
                    help="what the forces push: hand (default), object (Lift/PickPlace: the cube, Stack: cube A) or a "
                    "MuJoCo body name; several give a force column (and sweep) each")  # fmt: skip
     r.add_argument("--modes", nargs="+", default=None, metavar="MODE",
-                   help="action modes, deterministic and/or stochastic (default: deterministic)")  # fmt: skip
+                   help="action modes, deterministic and/or stochastic (default: deterministic); ddpg runs are "
+                   "evaluated deterministically, their policy does not sample")  # fmt: skip
     r.add_argument("--manager", nargs="+", default=["replan"], metavar="SETTING",
                    help="hsac/hddpg: replan (default, the manager decides every manager period) and/or frozen (the "
                    "episode's first sub-goal is kept); flat runs are evaluated as replan")  # fmt: skip

@@ -69,6 +69,14 @@ def _is_hierarchical(algo: str) -> bool:
     return issubclass(cfg.ALGOS.get(algo, object), HierarchicalOffPolicyAlgorithm)
 
 
+def _acts_deterministically(algo: str) -> bool:
+    """Whether the algorithm's policy ignores ``deterministic=False`` (SB3's DDPG/TD3 act without sampling), so a
+    stochastic cell would repeat the deterministic one."""
+    from stable_baselines3 import TD3
+
+    return issubclass(cfg.ALGOS.get(algo, object), TD3)
+
+
 class _Evaluator:
     """Per-run cells, read from and added to each run's ``robustness.json``; loaded models and results are kept
     across calls, so that a sweep evaluating level by level loads each model once (and, with env kwargs, when the
@@ -115,13 +123,16 @@ class _Evaluator:
 
     def rows(self, runs: Sequence[str | Path], cells: Sequence[Perturbation], settings: Sequence[Setting]) -> list[dict]:
         """Rows with :data:`RUN_COLUMNS` of every run under ``runs``, in every cell and setting (flat runs: only the
-        ``replan`` settings, they have no manager to freeze)."""
+        ``replan`` settings, they have no manager to freeze; DDPG/TD3 runs: only the deterministic ones, their policy
+        does not sample)."""
         out = []
         for run_dir in find_runs(runs):
             meta = read_run(run_dir)
             cache = self._cache(run_dir, meta)
-            hierarchical = _is_hierarchical(meta["algo"])
-            own = list(dict.fromkeys((m, g if hierarchical else MANAGER_SETTINGS[0]) for m, g in settings))
+            hierarchical, fixed = _is_hierarchical(meta["algo"]), _acts_deterministically(meta["algo"])
+            own = list(dict.fromkeys(
+                (ACTION_MODES[0] if fixed else m, g if hierarchical else MANAGER_SETTINGS[0]) for m, g in settings
+            ))  # fmt: skip
             keys = {(c, s): c.key(self.episodes, self.seed, s[0] == ACTION_MODES[0], s[1]) for s in own for c in cells}
             missing = [cs for cs, k in keys.items() if k not in cache]
             if missing:
