@@ -408,10 +408,26 @@ def test_reproduce_script_trains_under_run_root_and_writes_only_data_to_results(
                 cfg.check_keys(algos[0], cfg.parse_overrides([item], algos[0]), source=script.name)
         elif program in ("cp", "mv"):
             assert not any(a.endswith((".zip", ".pkl")) for a in args), (script.name, args)
+        if program == "sb3-hier" and args and not args[0].startswith("-"):
+            _check_cli_call(script.name, args)
     if script.name != "collect_runs.sh":
         assert trains > 0 or script.name == "reach_time_overlap.sh", f"{script.name}: ran nothing"
     if script.name in ("lift.sh", "reach.sh", "reach_torque.sh", "stack.sh", "reach_hiro_schedule.sh"):
         assert any(program == "git" for program, *_ in calls), "collect_runs.sh records the commit"
+
+
+def _check_cli_call(script: str, args: list[str]) -> None:
+    """An ``sb3-hier`` command of a script parses with the real parser (a renamed or removed flag fails here), and a
+    robustness sweep's options are ones ``sb3-hier robustness`` accepts."""
+    from sb3_hier.__main__ import build_parser
+    from sb3_hier.experiments.robustness_curves import check_sweeps
+
+    try:
+        parsed = build_parser().parse_args(args)
+    except SystemExit as e:  # argparse exits on an unknown flag or a bad value
+        raise AssertionError(f"{script}: sb3-hier {' '.join(args)} does not parse") from e
+    if args[0] == "robustness":
+        check_sweeps(parsed.until_below, parsed.force_step, parsed.max_force, parsed.noise_step, parsed.max_noise)
 
 
 def _construct(algo: str, kwargs: dict) -> None:
