@@ -119,6 +119,22 @@ def fake_runs(tmp_path, monkeypatch):
     return root, calls
 
 
+def test_final_success_is_aggregated_beside_success_and_blank_where_no_cell_has_it():
+    def row(algo, seed, success, final=None):
+        r = {"env": "e", "algo": algo, "seed": seed, "force": 10.0, "noise": 0.0, "friction": "", "success_rate": success,
+             "mean_return": success, "mode": "deterministic", "manager": "replan"}  # fmt: skip
+        return r if final is None else {**r, "final_success_rate": final}
+
+    agg = {a["algo"]: a for a in rob.aggregate([row("sac", 0, 0.5, 0.1), row("sac", 1, 0.7, 0.3), row("ddpg", 0, 0.4)])}
+    mean, ci = mean_ci([0.1, 0.3])
+    assert agg["sac"]["final_success_mean"] == pytest.approx(mean) and agg["sac"]["final_success_ci95"] == pytest.approx(ci)
+    assert agg["sac"]["success_mean"] == pytest.approx(0.6)
+    assert agg["ddpg"]["final_success_mean"] == "" and agg["ddpg"]["final_success_ci95"] == ""  # a cache from before
+    # a seed without it is left out of the mean, not counted as 0
+    mixed = rob.aggregate([row("sac", 0, 0.5, 0.2), row("sac", 1, 0.7)])
+    assert mixed[0]["final_success_mean"] == pytest.approx(0.2)
+
+
 def test_sweep_stops_where_the_best_algorithm_falls_below(fake_runs, tmp_path):
     root, calls = fake_runs
     res = rob.robustness([root], tmp_path / "out", until_below=0.5, noise_step=0.1, max_noise=1.0, force_step=5,
@@ -147,7 +163,7 @@ def test_sweep_stops_where_the_best_algorithm_falls_below(fake_runs, tmp_path):
 
     # the files: the old columns first and unchanged, the new ones after; a figure per dimension, linked in the md
     header = list(_csv(tmp_path / "out" / "robustness_runs.csv")[0])
-    assert header == OLD_RUN_COLUMNS + ["body", "mode", "manager", "dimension", "magnitude"]
+    assert header == OLD_RUN_COLUMNS + ["body", "mode", "manager", "dimension", "magnitude", "final_success_rate"]
     noise_rows = [r for r in _csv(tmp_path / "out" / "robustness_runs.csv") if r["dimension"] == "noise"]
     assert {r["magnitude"] for r in noise_rows} == {"0.1", "0.2", "0.3"} and {r["body"] for r in noise_rows} == {"hand"}
     for dim in ("noise", "force-hand"):

@@ -18,9 +18,11 @@ export OMP_NUM_THREADS=1
 # shellcheck disable=SC2086
 sb3-hier sweep --algos $ALGOS --envs sb3_hier/PandaReach-v0 --seeds 0 1 2 --timesteps "$STEPS" --jobs 2 \
   --config-dir zoo_configs/torque --eval-freq 2500 --eval-episodes 10 --out "$RUNS"
-# the paper's 0/5/10/15 N and a sweep on the hand in 20 N steps until the best policy is below 20 %, deterministic and
-# sampled actions; then the HSAC workers with the manager frozen after its first decision against re-planning
-FORCES="--force 0 5 10 15 --force-step 20 --max-force 160 --until-below 0.2 --push-body hand --episodes 50"
+# the paper's 0/5/10/15 N and a sweep on the hand in 20 N steps until the best policy is below 20 % or 120 N (four
+# times the weight of the Panda's 3 kg payload; success counted at any step floors near the share of episodes that
+# reach the target before the first push), deterministic and sampled actions; then the HSAC workers with the manager
+# frozen after its first decision against re-planning
+FORCES="--force 0 5 10 15 --force-step 20 --max-force 120 --until-below 0.2 --push-body hand --episodes 50"
 # shellcheck disable=SC2086
 sb3-hier robustness "$RUNS" $FORCES --modes deterministic stochastic --expert --out results/reach_torque
 # shellcheck disable=SC2086

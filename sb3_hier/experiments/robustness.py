@@ -19,6 +19,7 @@ Outputs: ``robustness_runs.csv`` (:data:`RUN_COLUMNS`), ``robustness.csv`` (:dat
 from __future__ import annotations
 
 import json
+import math
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -54,10 +55,13 @@ CACHE_FILE = "robustness.json"
 MODEL_KEY = "model"
 #: new columns are appended, so that readers of the older files keep working
 _SETTING_COLUMNS = ["body", "mode", "manager", "dimension", "magnitude"]
+# success at the last step ("final") comes last, so that files written before it read the same
 AGG_COLUMNS = ["env", "algo", "perturbation", "force", "noise", "friction", "n_seeds",
-               "success_mean", "success_ci95", "return_mean", "return_ci95", *_SETTING_COLUMNS]  # fmt: skip
+               "success_mean", "success_ci95", "return_mean", "return_ci95", *_SETTING_COLUMNS,
+               "final_success_mean", "final_success_ci95"]  # fmt: skip
 RUN_COLUMNS = ["env", "algo", "seed", "run", "perturbation", "force", "noise", "friction",
-               "success_rate", "mean_return", "mean_length", "episodes", *_SETTING_COLUMNS]  # fmt: skip
+               "success_rate", "mean_return", "mean_length", "episodes", *_SETTING_COLUMNS,
+               "final_success_rate"]  # fmt: skip
 
 #: how a run acts in an evaluation: (action mode, manager setting)
 Setting = tuple[str, str]
@@ -252,9 +256,12 @@ def aggregate(rows: Sequence[dict[str, Any]], confidence: float = 0.95) -> list[
     for (env, algo, mode, manager, cell), rs in ordered:
         s_mean, s_ci = mean_ci([r["success_rate"] for r in rs], confidence)
         r_mean, r_ci = mean_ci([r["mean_return"] for r in rs], confidence)
+        # cells cached before final success was recorded have none: NaN, left out of the mean (blank if all are)
+        f_mean, f_ci = mean_ci([r.get("final_success_rate", math.nan) for r in rs], confidence)
         out.append({"env": env, "algo": algo, **cell.fields(), "n_seeds": len(rs), "success_mean": s_mean,
                     "success_ci95": s_ci, "return_mean": r_mean, "return_ci95": r_ci, "mode": mode,
-                    "manager": manager})  # fmt: skip
+                    "manager": manager, "final_success_mean": "" if math.isnan(f_mean) else f_mean,
+                    "final_success_ci95": "" if math.isnan(f_ci) else f_ci})  # fmt: skip
     return out
 
 
