@@ -22,6 +22,7 @@ hyperparams:
     - 64
   action_noise: NormalActionNoise(mu=[0. 0. 0. 0. 0. 0. 0. 0.], sigma=[0.1 0.1 0.1
     0.1 0.1 0.1 0.1 0.1])
+demonstrations: null
 eval:
   freq: 2500
   episodes: 10

@@ -15,25 +15,28 @@ hyperparams:
   batch_size: 256
   buffer_size: 25000
   action_noise_std: 0.1
-  manager_learning_rate: 0.001
-  manager_gradient_steps: 1
-  manager_ent_coef_learning_rate: 0.003
-  manager_target_entropy: 0.0
-  worker_bootstraps_through_termination: true
-  manager_batch_size: 128
-  manager_buffer_size: 25000
+  manager_kwargs:
+    learning_rate: 0.001
+    gradient_steps: 1
+    ent_coef_learning_rate: 0.003
+    target_entropy: 0.0
+    batch_size: 128
+    buffer_size: 25000
+    gamma: 0.95
+    tau: 0.05
+    sliding_windows: true
+    ent_coef_max: 0.1
+  worker_kwargs:
+    bootstraps_through_termination: true
+    env_reward_weight: 1.0
   gamma: 0.95
-  manager_gamma: 0.95
   tau: 0.05
-  manager_tau: 0.05
   learning_starts: 1000
   policy_kwargs:
     net_arch:
     - 64
     - 64
-  manager_sliding_windows: true
-  worker_env_reward_weight: 1.0
-  manager_ent_coef_max: 0.1
+demonstrations: null
 eval:
   freq: 2500
   episodes: 10

@@ -21,6 +21,7 @@ hyperparams:
     net_arch:
     - 64
     - 64
+demonstrations: null
 eval:
   freq: 2500
   episodes: 10
