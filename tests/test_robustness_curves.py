@@ -111,8 +111,10 @@ def fake_runs(tmp_path, monkeypatch):
         meta = json.loads((Path(run_dir) / "run.json").read_text())
         calls.append((Path(run_dir).name, noise, tuple(forces)))
         success = [max(0.0, 1 - noise / BREAK[(meta["algo"], meta["seed"])]) * (1 - f / 100) for f in forces]
+        # success at the last step: half of it, so that a column copied from the other would show
         return [{"force": f, "noise": noise, "friction": "", "deterministic": deterministic, "success_rate": s,
-                 "mean_return": s, "mean_length": 10.0, "episodes": episodes} for f, s in zip(forces, success)]  # fmt: skip
+                 "final_success_rate": s / 2, "mean_return": s, "mean_length": 10.0, "episodes": episodes}
+                for f, s in zip(forces, success)]  # fmt: skip
 
     monkeypatch.setattr(rob, "evaluate", fake_evaluate)
     monkeypatch.setattr(rob, "load_model", lambda run_dir: (object(), {}))
@@ -164,6 +166,11 @@ def test_sweep_stops_where_the_best_algorithm_falls_below(fake_runs, tmp_path):
     # the files: the old columns first and unchanged, the new ones after; a figure per dimension, linked in the md
     header = list(_csv(tmp_path / "out" / "robustness_runs.csv")[0])
     assert header == OLD_RUN_COLUMNS + ["body", "mode", "manager", "dimension", "magnitude", "final_success_rate"]
+    for r in _csv(tmp_path / "out" / "robustness_runs.csv"):
+        assert float(r["final_success_rate"]) == pytest.approx(float(r["success_rate"]) / 2)
+    for a in _csv(tmp_path / "out" / "robustness.csv"):
+        assert float(a["final_success_mean"]) == pytest.approx(float(a["success_mean"]) / 2)
+        assert float(a["final_success_ci95"]) == pytest.approx(float(a["success_ci95"]) / 2)
     noise_rows = [r for r in _csv(tmp_path / "out" / "robustness_runs.csv") if r["dimension"] == "noise"]
     assert {r["magnitude"] for r in noise_rows} == {"0.1", "0.2", "0.3"} and {r["body"] for r in noise_rows} == {"hand"}
     for dim in ("noise", "force-hand"):
@@ -323,8 +330,11 @@ def test_modes_and_managers_give_rows_flat_runs_only_replan_ddpg_only_determinis
     hsac = {(r["mode"], r["manager"]): float(r["mean_return"]) for r in rows if r["algo"] == "hsac"}
     model, _ = load_model(umaze_runs / "hsac_0")
     env = gym.make(UMAZE, horizon=HORIZON)
-    assert hsac[("deterministic", "replan")] == pytest.approx(evaluate_success(model, env, 2)["mean_return"])
+    direct = evaluate_success(model, env, 2)
     env.close()
+    assert hsac[("deterministic", "replan")] == pytest.approx(direct["mean_return"])
+    det = next(r for r in rows if (r["algo"], r["mode"], r["manager"]) == ("hsac", "deterministic", "replan"))
+    assert float(det["final_success_rate"]) == pytest.approx(direct["final_success_rate"])
     assert hsac[("stochastic", "replan")] != pytest.approx(hsac[("deterministic", "replan")])
     md = (tmp_path / "rob" / "robustness.md").read_text()
     for label in ("hsac", "hsac (frozen manager)", "hsac (stochastic)", "hsac (stochastic, frozen manager)", "sac"):
