@@ -332,6 +332,32 @@ def test_configuration_errors_on_dict_envs():
     )
 
 
+def test_goal_dims_mapping_names_indices_within_dict_entries(tmp_path):
+    # FetchPush's gripper position is observation[0:3]: {"observation": [0, 1, 2]} without counting the flat layout
+    env = _env_with(spaces.Dict({"pos": spaces.Box(-1, 1, shape=(2,)), "vel": spaces.Box(-1, 1, shape=(3,))}))
+    for algo in (HierarchicalSAC, HierarchicalDDPG):
+        model = algo("MultiInputPolicy", env, goal_dims={"vel": [2, 0]}, goal_range=0.5, **TINY)
+        np.testing.assert_array_equal(model.goal_dims, [4, 2])
+    # entries follow the flat vector's key order, whatever order the mapping is written in
+    model = HierarchicalSAC("MultiInputPolicy", env, goal_dims={"vel": [1], "pos": [1]}, goal_range=0.5, **TINY)
+    np.testing.assert_array_equal(model.goal_dims, [1, 3])
+    model.save(tmp_path / "model.zip")
+    np.testing.assert_array_equal(HierarchicalSAC.load(tmp_path / "model.zip", env=env).goal_dims, [1, 3])
+    for goal_dims, words in [
+        ({"acc": [0]}, r"\['acc'\].*pos: 0-1, vel: 2-4"),
+        ({"vel": [3]}, r"goal_dims\['vel'\]=\[3\].*\[0, 2\]"),
+        ({"vel": [-1]}, r"goal_dims\['vel'\]=\[-1\]"),
+        ({"vel": []}, r"goal_dims\['vel'\].*non-empty"),
+        ({"vel": [0.5]}, r"goal_dims\['vel'\].*integer"),
+        ({}, r"goal_dims=\{\}.*\['pos', 'vel'\]"),
+    ]:
+        with pytest.raises(ValueError, match=words):
+            HierarchicalSAC("MultiInputPolicy", env, goal_dims=goal_dims, goal_range=0.5, **TINY)
+    box = _env_with(spaces.Box(-1, 1, shape=(4,)))
+    with pytest.raises(ValueError, match=r"goal_dims=\{'obs': \[0\]\}.*Box of size 4"):
+        HierarchicalSAC("MlpPolicy", box, goal_dims={"obs": [0]}, goal_range=0.5, **TINY)
+
+
 def test_predict_refuses_wrong_inputs_on_a_dict_model():
     env = ToyGoalEnv()
     model = HierarchicalSAC("MultiInputPolicy", env, goal_range=0.5, **TINY)
@@ -414,6 +440,24 @@ def test_dense_mazes_run_to_their_time_limit_and_sparse_ones_end_at_the_goal():
     assert ends_at_goal(gym.make("sb3_hier/PointMaze_UMazeDense-v3", continuing_task=False))  # the user's choice wins
     with pytest.raises(TypeError, match="continuing_task='no'"):
         make_robotics_env("PointMaze_UMaze-v3", continuing_task="no")
+
+
+def test_registered_fetch_ids_are_gymnasium_robotics_own():
+    pytest.importorskip("gymnasium_robotics")
+    from sb3_hier.envs.robotics import make_robotics_env
+
+    for env_id in ("sb3_hier/FetchPush-v4", "sb3_hier/FetchPickAndPlace-v4"):
+        env = gym.make(env_id)
+        try:
+            obs, _ = env.reset(seed=0)
+            assert obs["observation"].shape == (25,)
+            steps = [env.step(env.action_space.sample()) for _ in range(50)]
+            assert [step[2:4] for step in steps] == [(False, False)] * 49 + [(False, True)]  # truncated at 50 steps
+            assert all("is_success" in step[-1] for step in steps)
+        finally:
+            env.close()
+    with pytest.raises(ValueError, match="continuing_task=False: only the mazes"):
+        make_robotics_env("FetchPush-v4", continuing_task=False)
 
 
 def test_point_maze_with_only_the_policy_name_infers_dims_and_range():

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import io
 import pathlib
+from collections.abc import Mapping
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -89,7 +90,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         optimize_memory_usage: bool = False,
-        goal_dims: str | list[int] | np.ndarray = "auto",
+        goal_dims: str | list[int] | np.ndarray | dict[str, list[int]] = "auto",
         goal_range: str | float | list[float] | np.ndarray = "auto",
         manager_period: int = 10,
         manager_kwargs: dict[str, Any] | None = None,
@@ -175,10 +176,10 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
                 "step. Set overlap_updates_with_env=False, or manager_kwargs['her_kwargs']=None"
             )
         flat = FlatObservation(self.observation_space)
-        # Dict-only forms of goal_dims ("auto" -> achieved_goal, key names) become flat indices; the rest is checked
-        # on the flat space, the one the networks and buffers use
+        # Dict-only forms of goal_dims ("auto" -> achieved_goal, key names, {key: indices}) become flat indices; the
+        # rest is checked on the flat space, the one the networks and buffers use
         goal_dims: Any = self.requested_goal["goal_dims"]
-        if flat.is_dict and isinstance(goal_dims, str):
+        if isinstance(goal_dims, Mapping) or (flat.is_dict and isinstance(goal_dims, str)):
             goal_dims = flat.resolve_goal_dims(goal_dims, has_goal_spec=find_goal_spec(self.env) is not None)
         goal_range: Any = self.requested_goal["goal_range"]
         dims, half_range = resolve_goal_config(flat.space, goal_dims, goal_range, self.env, infer_missing_range=True)

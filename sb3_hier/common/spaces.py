@@ -15,7 +15,7 @@ gives the flat one to the networks and buffers; ``predict`` and the rollout flat
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -131,16 +131,21 @@ class FlatObservation:
             parts.append(part)
         return np.concatenate(parts, axis=-1)
 
-    def resolve_goal_dims(self, goal_dims: str | Sequence[int] | np.ndarray, has_goal_spec: bool) -> Any:
-        """Translate Dict-specific ``goal_dims`` (``"auto"`` → ``achieved_goal``, or a key name) into flat indices.
+    def resolve_goal_dims(self, goal_dims: Any, has_goal_spec: bool) -> Any:
+        """Translate Dict-specific ``goal_dims`` into flat indices.
 
-        Anything else is returned unchanged for :func:`~sb3_hier.common.goals.resolve_goal_config`, which validates it
-        against :attr:`space`: integer indices into the flat vector, or ``"auto"`` when the env has a ``goal_spec``
-        (whose dims then index the flat vector too).
+        The Dict-only forms are ``"auto"`` (the ``achieved_goal`` entry, unless the env has a ``goal_spec``), a key name
+        (all of that entry) and a mapping from key names to indices *within* each entry, e.g.
+        ``{"observation": [0, 1, 2]}`` for FetchPush's gripper position (entries in the Dict's key order, each key's
+        indices in the order given). Anything else is returned unchanged for
+        :func:`~sb3_hier.common.goals.resolve_goal_config`, which validates it against :attr:`space`: integer indices
+        into the flat vector, or ``"auto"`` when the env has a ``goal_spec`` (whose dims then index the flat vector too).
 
         :param goal_dims: the user's ``goal_dims``.
         :param has_goal_spec: whether the env exposes a ``goal_spec`` (it takes precedence for ``"auto"``).
         """
+        if isinstance(goal_dims, Mapping):
+            return self._resolve_goal_dims_mapping(goal_dims)
         if not self.is_dict or not isinstance(goal_dims, str):
             return goal_dims
         if goal_dims == "auto":
@@ -156,6 +161,36 @@ class FlatObservation:
         if goal_dims in self.layout:
             return self.key_indices(goal_dims)
         raise ValueError(
-            f"goal_dims={goal_dims!r}: expected 'auto', a key of the Dict observation space ({self.keys}) or indices "
-            f"into the flat observation ({self.describe()})"
+            f"goal_dims={goal_dims!r}: expected 'auto', a key of the Dict observation space ({self.keys}), a mapping "
+            f"{{key: [indices within that entry]}} or indices into the flat observation ({self.describe()})"
         )
+
+    def _resolve_goal_dims_mapping(self, goal_dims: Mapping[Any, Any]) -> np.ndarray:
+        if not self.is_dict:
+            raise ValueError(
+                f"goal_dims={dict(goal_dims)!r}: a mapping of Dict keys to indices needs a Dict observation space; this "
+                f"one is a Box of size {self.dim}, pass indices into it"
+            )
+        if not goal_dims:
+            raise ValueError(f"goal_dims={{}}: name at least one key of the Dict observation space ({self.keys})")
+        flat_dims: list[np.ndarray] = []
+        for key in self.layout:  # the flat vector's order, whatever order the mapping was written in
+            if key not in goal_dims:
+                continue
+            start, stop = self.layout[key]
+            within = np.asarray(goal_dims[key])
+            if within.ndim != 1 or within.size == 0 or not np.issubdtype(within.dtype, np.integer):
+                raise ValueError(
+                    f"goal_dims[{key!r}]={goal_dims[key]!r}: expected a non-empty list of integer indices within the "
+                    f"{key!r} entry (size {stop - start})"
+                )
+            if within.min() < 0 or within.max() >= stop - start:
+                raise ValueError(
+                    f"goal_dims[{key!r}]={within.tolist()}: indices within the {key!r} entry must lie in "
+                    f"[0, {stop - start - 1}]"
+                )
+            flat_dims.append(start + within.astype(np.int64))
+        unknown = [key for key in goal_dims if key not in self.layout]
+        if unknown:
+            raise ValueError(f"goal_dims names {unknown}: not keys of the Dict observation space ({self.describe()})")
+        return np.concatenate(flat_dims)

@@ -52,7 +52,7 @@ class HierarchicalDDPG(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
         replay_buffer_kwargs: dict[str, Any] | None = None,
         optimize_memory_usage: bool = False,
         action_noise_std: float = 0.1,
-        goal_dims: str | list[int] | np.ndarray = "auto",
+        goal_dims: str | list[int] | np.ndarray | dict[str, list[int]] = "auto",
         goal_range: str | float | list[float] | np.ndarray = "auto",
         manager_period: int = 10,
         manager_kwargs: dict[str, Any] | None = None,

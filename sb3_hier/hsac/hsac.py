@@ -54,8 +54,9 @@ class HierarchicalSAC(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
     :param target_entropy: target entropy when the worker's coefficient is learned (``"auto"`` = −action_dim).
     :param goal_dims: observation indices a sub-goal is a relative change of; ``"auto"`` reads the env's
         ``goal_spec`` (every sb3_hier env has one), else, on a Dict space, takes its ``achieved_goal`` entry. On a Dict
-        space indices address the entries concatenated in key order (``FlatObservation(space).describe()``), and a
-        key name stands for that entry's indices.
+        space indices address the entries concatenated in key order (``FlatObservation(space).describe()``), a key
+        name stands for that entry's indices, and a mapping names indices within entries (FetchPush's gripper
+        position: ``{"observation": [0, 1, 2]}``).
     :param goal_range: half-widths of the goal box (a float for all dims, or one per dim). ``"auto"`` reads the env's
         ``goal_spec`` when it covers ``goal_dims``, else measures it in the warm-up: each warm-up segment holds one
         random action for its c steps, and the range is twice the 99th percentile of how far each goal dim moved
@@ -112,7 +113,7 @@ class HierarchicalSAC(OverlappedTraining, HierarchicalOffPolicyAlgorithm):
         ent_coef: float | str = 0.2,
         target_update_interval: int = 1,
         target_entropy: float | str = "auto",
-        goal_dims: str | list[int] | np.ndarray = "auto",
+        goal_dims: str | list[int] | np.ndarray | dict[str, list[int]] = "auto",
         goal_range: str | float | list[float] | np.ndarray = "auto",
         manager_period: int = 10,
         manager_kwargs: dict[str, Any] | None = None,

@@ -42,3 +42,29 @@ sb3_hier/PointMaze_UMaze-v3:
 
 sb3_hier/PointMaze_Medium-v3:
   <<: *default
+
+# FetchPush: zoo_configs/her/sac.yml's Fetch settings at both levels. The env goal (achieved_goal) is the object's
+# position, which random warm-up actions barely move (a measured goal range of 0.02-0.03 m), so the sub-goals are
+# changes of the gripper position, observation[0:3]: the manager says where the hand goes, HER on the env goal says
+# where the object should. c = 5 gives ten decisions per 50-step episode. Not measured yet.
+sb3_hier/FetchPush-v4:
+  <<: *default
+  n_timesteps: !!float 3e5
+  manager_period: 5
+  goal_dims: {observation: [0, 1, 2]}
+  learning_rate: !!float 1e-3
+  gamma: 0.95
+  tau: 0.05
+  manager_kwargs:
+    learning_rate: !!float 1e-3
+    gradient_steps: -1
+    ent_coef_learning_rate: !!float 3e-3
+    target_entropy: 0.0
+    batch_size: 128
+    buffer_size: 200000
+    gamma: 0.95
+    tau: 0.05
+    her_kwargs:
+      n_sampled_goal: 4
+      goal_selection_strategy: future
+  policy_kwargs: "dict(net_arch=[256, 256, 256])"

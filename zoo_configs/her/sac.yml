@@ -1,7 +1,8 @@
-# Flat SAC with SB3's HerReplayBuffer on the sparse gymnasium-robotics mazes: what an SB3 user runs on a GoalEnv
+# Flat SAC with SB3's HerReplayBuffer on sparse gymnasium-robotics GoalEnvs: what an SB3 user runs on a GoalEnv
 # (rl-zoo3's recipe: n_sampled_goal 4, "future"), otherwise zoo_configs/sac.yml's maze settings, so that it is
-# compared with zoo_configs/her/hsac.yml at the same budget and networks. Not measured yet:
-# benchmarks/reproduce/goalenv_her.sh. `sb3-hier train --algo sac --config zoo_configs/her/sac.yml ...`
+# compared with zoo_configs/her/hsac.yml at the same budget and networks. Measured on the mazes:
+# benchmarks/reproduce/goalenv_her.sh, docs/benchmarks.md#sparse-pointmazes.
+# `sb3-hier train --algo sac --config zoo_configs/her/sac.yml ...`
 default: &default
   n_timesteps: !!float 1e5
   policy: MultiInputPolicy
@@ -23,3 +24,13 @@ sb3_hier/PointMaze_UMaze-v3:
 
 sb3_hier/PointMaze_Medium-v3:
   <<: *default
+
+# FetchPush: the settings of SAC + HER on the Fetch tasks in rl-zoo3 and the HER literature (gamma 0.95, lr 1e-3,
+# tau 0.05, 3 x 256 networks); 50-step episodes. Not measured yet.
+sb3_hier/FetchPush-v4:
+  <<: *default
+  n_timesteps: !!float 3e5
+  learning_rate: !!float 1e-3
+  gamma: 0.95
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256, 256])"
