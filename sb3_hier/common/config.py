@@ -15,7 +15,14 @@ from typing import Any, TypeVar
 import numpy as np
 
 from sb3_hier.common.her import check_her_kwargs
-from sb3_hier.common.validation import check_bool, check_ent_coef, check_float, check_fraction, check_int
+from sb3_hier.common.validation import (
+    check_bool,
+    check_ent_coef,
+    check_float,
+    check_fraction,
+    check_index_list,
+    check_int,
+)
 
 #: ``manager_kwargs["relabel"]`` values: HIRO's off-policy correction, HAC's hindsight action (False: none)
 RELABEL_MODES = ("hiro", "hac")
@@ -192,6 +199,11 @@ class WorkerConfig(_LevelConfig):
         reach g, does not end with the env's episode); ``False`` cuts it there as flat SAC does.
     :param subgoal_tolerance: distance under which a sub-goal counts as reached in the logs
         (``rollout/subgoal_reached``); ``None``: 10 % of ‖goal_range‖.
+    :param observation_dims: the (flat) observation entries the worker's networks see beside its sub-goal
+        (``None``: all). A worker that sees only entries several envs share (the Panda tasks' robot entries 0–31)
+        can be copied between their models with ``load_worker``; buffers keep the whole observation.
+    :param trainable: ``False`` keeps the worker as it is (no worker gradient steps; the manager still learns), e.g.
+        a worker copied from another model with ``load_worker``.
     """
 
     argument = "worker_kwargs"
@@ -201,9 +213,14 @@ class WorkerConfig(_LevelConfig):
     hindsight_fraction: float | str = "auto"
     bootstraps_through_termination: bool = True
     subgoal_tolerance: float | None = None
+    observation_dims: list[int] | None = None
+    trainable: bool = True
 
     def check(self) -> None:
         n = self.name
+        if self.observation_dims is not None:
+            self.observation_dims = check_index_list(n("observation_dims"), self.observation_dims)
+        check_bool(n("trainable"), self.trainable)
         self.intrinsic_reward_scale = check_float(n("intrinsic_reward_scale"), self.intrinsic_reward_scale, minimum=0.0)
         self.env_reward_weight = check_float(n("env_reward_weight"), self.env_reward_weight)
         if not _is_auto(self.hindsight_fraction):

@@ -49,6 +49,7 @@ from sb3_hier.common.validation import (
     check_spaces,
     check_worker_buffer_class,
 )
+from sb3_hier.common.worker_transfer import copy_worker
 
 SelfHierarchical = TypeVar("SelfHierarchical", bound="HierarchicalOffPolicyAlgorithm")
 
@@ -163,7 +164,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         check_bool("overlap_updates_with_env", self.overlap_updates_with_env)
         check_worker_buffer_class(self.replay_buffer_class)
         manager = ManagerConfig.from_kwargs(self.manager_kwargs)
-        WorkerConfig.from_kwargs(self.worker_kwargs)
+        worker = WorkerConfig.from_kwargs(self.worker_kwargs)
         check_policy_kwargs(self.policy_kwargs, SET_BY_ALGORITHM)
         self.is_goal_env = detect_goal_env(self.observation_space, self.env)
         her = resolve_her_options(manager.her_kwargs, self.is_goal_env)  # options for an env that is no GoalEnv: refused
@@ -191,6 +192,11 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             self.learning_starts = max(self.learning_starts, needed)
         else:
             self.goal_box = GoalBox(dims, half_range)
+        if worker.observation_dims is not None and max(worker.observation_dims) >= flat.dim:
+            raise ValueError(
+                f"worker_kwargs['observation_dims']={worker.observation_dims}: every index must lie in [0, {flat.dim - 1}]"
+                f" (the flat observation: {flat.describe()})"
+            )
 
     def _policy_constructor_kwargs(self) -> dict[str, Any]:
         """What the algorithm (not the user's ``policy_kwargs``) tells the policy; subclasses add their worker's."""
@@ -203,6 +209,7 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
             "manager_ent_coef_learning_rate": manager.ent_coef_learning_rate,
             "manager_ent_coef_max": manager.ent_coef_max,
             "manager_target_entropy": manager.target_entropy,
+            "worker_observation_dims": self.worker_config.observation_dims,
         }
 
     def _setup_model(self) -> None:
@@ -270,12 +277,14 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         if self.goal_box.pending:
             self._set_inferred_goal_range()
         self.policy.set_training_mode(True)
-        self._update_learning_rate(level_optimizers(self.policy.worker, self.policy.worker_ent_coef))
-        worker_logs = [
-            self._worker_gradient_step(self._sample_worker_batch(batch_size), step) for step in range(gradient_steps)
-        ]
-        self._n_updates += gradient_steps
-        if float(self.worker_config.hindsight_fraction) > 0:
+        worker_logs: list[dict[str, th.Tensor]] = []
+        if self.worker_config.trainable:  # else a kept worker (worker_kwargs["trainable"]=False): the manager only
+            self._update_learning_rate(level_optimizers(self.policy.worker, self.policy.worker_ent_coef))
+            worker_logs = [
+                self._worker_gradient_step(self._sample_worker_batch(batch_size), step) for step in range(gradient_steps)
+            ]
+            self._n_updates += gradient_steps
+        if self.worker_config.trainable and float(self.worker_config.hindsight_fraction) > 0:
             self.logger.record("train/worker_hindsight_rows", self._n_hindsight_rows(batch_size))
 
         # gradient_steps = -1: one manager update per manager transition collected since the last round (HIRO)
@@ -411,6 +420,17 @@ class HierarchicalOffPolicyAlgorithm(HierarchicalRollouts, OffPolicyAlgorithm):
         return self.policy.predict(observation, state, episode_start, deterministic, manager_deterministic)
 
     # ------------------------------------------------------------------ save / load
+    def load_worker(self, source: Any) -> bool:
+        """Copy the worker of another hierarchical model into this one (skill reuse, :mod:`~sb3_hier.common.worker_transfer`):
+        its networks and, when both learn it, its entropy coefficient. With ``worker_kwargs=dict(trainable=False)``
+        it is then kept as it is while the manager learns.
+
+        :param source: a ``HierarchicalSAC`` / ``HierarchicalDDPG`` model, a saved model's zip or a run folder.
+        :return: whether the entropy coefficient was copied.
+        :raises ValueError: when the two workers' inputs, actions or networks differ (naming what differs).
+        """
+        return copy_worker(self, source)
+
     def _excluded_save_params(self) -> list[str]:
         return [
             *super()._excluded_save_params(),

@@ -6,7 +6,7 @@ for a plain ReLU MLP actor this module writes the pass out instead — one ``add
 product with the stacked heads, the Gaussian log-density by hand, in chunks whose activations stay in cache — which
 gives the same numbers (to float32 rounding) in 0.49–0.78× the time (``benchmarks/sac_step.py``).
 ``tests/test_log_likelihood.py`` pins it to SB3's ``log_prob``; other actors (gSDE, other activations, a features
-extractor) take SB3's distribution.
+extractor other than :class:`~sb3_hier.common.extractors.ObservationSubset`) take SB3's distribution.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ import torch as th
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN, Actor
 from torch import nn
+
+from sb3_hier.common.extractors import ObservationSubset
 
 #: SB3's squash-correction epsilon (``SquashedDiagGaussianDistribution.epsilon``)
 _SQUASH_EPS = 1e-6
@@ -30,7 +32,8 @@ def plain_relu_layers(actor: Actor) -> list[nn.Linear] | None:
 
     :param actor: an SB3 SAC ``Actor``.
     """
-    if actor.use_sde or type(actor.features_extractor) is not FlattenExtractor or len(actor.observation_space.shape) != 1:  # type: ignore[arg-type]
+    extractor = type(actor.features_extractor)
+    if actor.use_sde or extractor not in (FlattenExtractor, ObservationSubset) or len(actor.observation_space.shape) != 1:  # type: ignore[arg-type]
         return None
     if (
         type(actor.mu) is not nn.Linear
@@ -56,6 +59,8 @@ def squashed_gaussian_log_prob(actor: Actor, observations: th.Tensor, actions: t
     :return: ``(N,)`` log-likelihoods, without gradients.
     """
     with th.no_grad():
+        if isinstance(actor.features_extractor, ObservationSubset):  # the subset, then the same plain MLP
+            observations = actor.features_extractor(observations)
         layers = plain_relu_layers(actor)
         if layers is None:
             mean, log_std, kwargs = actor.get_action_dist_params(observations)

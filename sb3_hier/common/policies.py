@@ -22,6 +22,7 @@ from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
 from sb3_hier.common.clock import manager_decision_due
+from sb3_hier.common.extractors import ObservationSubset
 from sb3_hier.common.goals import GoalBox, goal_transition
 from sb3_hier.common.spaces import FlatObservation
 from sb3_hier.common.updates import EntropyCoefficient
@@ -40,6 +41,7 @@ SET_BY_ALGORITHM = {
     "manager_target_entropy": "manager_kwargs['target_entropy']",
     "worker_ent_coef": "ent_coef=...",
     "worker_target_entropy": "target_entropy=...",
+    "worker_observation_dims": "worker_kwargs['observation_dims']",
 }
 
 
@@ -98,6 +100,9 @@ class HierarchicalPolicy(BasePolicy):
     :param manager_ent_coef_max: upper bound of the manager's learned α (``None``: unbounded).
     :param fused_optimizers: use torch's fused Adam kernel (the same update rule as SB3's default Adam, one kernel for
         all parameters); ignored where ``optimizer_kwargs`` is given in ``manager_net_kwargs``/``worker_net_kwargs``.
+    :param worker_observation_dims: the (flat) observation entries the worker's networks see beside the goal
+        (``None``: all); set by the algorithm from ``worker_kwargs["observation_dims"]``
+        (:class:`~sb3_hier.common.extractors.ObservationSubset`).
     """
 
     worker_policy_class: type[BasePolicy] = SACPolicy
@@ -125,6 +130,7 @@ class HierarchicalPolicy(BasePolicy):
         manager_ent_coef_learning_rate: float | None = None,
         manager_ent_coef_max: float | None = None,
         fused_optimizers: bool = True,
+        worker_observation_dims: list[int] | None = None,
     ) -> None:
         check_spaces(observation_space, action_space, type(self).__name__)
         flat_observation = FlatObservation(observation_space)
@@ -156,8 +162,9 @@ class HierarchicalPolicy(BasePolicy):
         self.manager = SACPolicy(
             flat_space, manager_action_space, manager_lr_schedule, **self._level_kwargs(common, self.manager_net_kwargs)
         )
+        self.worker_observation_dims = None if worker_observation_dims is None else [int(i) for i in worker_observation_dims]
         self.worker = self.worker_policy_class(
-            self.worker_observation_space, self.action_space, lr_schedule, **self._level_kwargs(common, self.worker_net_kwargs)
+            self.worker_observation_space, self.action_space, lr_schedule, **self._worker_kwargs(common, flat_space.shape[0])
         )
         alpha_lr = manager_lr_schedule(1) if manager_ent_coef_learning_rate is None else manager_ent_coef_learning_rate
         self.manager_ent_coef = EntropyCoefficient(
@@ -194,6 +201,21 @@ class HierarchicalPolicy(BasePolicy):
             kwargs["optimizer_kwargs"] = {"fused": True}
         return kwargs
 
+    def _worker_kwargs(self, common: dict[str, Any], obs_dim: int) -> dict[str, Any]:
+        """The worker's policy kwargs; with ``worker_observation_dims`` its networks see those entries and the goal."""
+        kwargs = self._level_kwargs(common, self.worker_net_kwargs)
+        if self.worker_observation_dims is None:
+            return kwargs
+        if "features_extractor_class" in self.worker_net_kwargs:
+            raise ValueError(
+                "policy_kwargs['worker_net_kwargs']['features_extractor_class'] and worker_kwargs['observation_dims'] "
+                "both choose what the worker sees: give one of them"
+            )
+        goal_entries = range(obs_dim, obs_dim + self.goal_dim)  # s ⊕ g: the goal follows the observation
+        kwargs["features_extractor_class"] = ObservationSubset
+        kwargs["features_extractor_kwargs"] = {"indices": [*self.worker_observation_dims, *goal_entries]}
+        return kwargs
+
     @staticmethod
     def _target_entropy(value: float | str, dim: int) -> float:
         if value == "auto":
@@ -222,6 +244,7 @@ class HierarchicalPolicy(BasePolicy):
             manager_ent_coef_learning_rate=self.manager_ent_coef_learning_rate,
             manager_ent_coef_max=self.manager_ent_coef_max,
             fused_optimizers=self.fused_optimizers,
+            worker_observation_dims=self.worker_observation_dims,
         )
         return data
 

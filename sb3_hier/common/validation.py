@@ -75,6 +75,23 @@ def check_fraction(name: str, value: Any, also: str = "") -> float:
     return float(value)
 
 
+def check_index_list(name: str, value: Any) -> list[int]:
+    """A non-empty sequence of distinct integers >= 0 (a ``range`` too), returned as a list (the upper bound needs the
+    observation space and is checked where it is known).
+
+    :param name: the argument's name (for the message).
+    :param value: its value.
+    """
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) == 0:
+        raise TypeError(f"{name}={value!r}: must be a non-empty list of observation indices")
+    items = list(value)
+    if any(isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)) for i in items):
+        raise TypeError(f"{name}={value!r}: must be a non-empty list of integer observation indices")
+    if min(items) < 0 or len(set(items)) != len(items):
+        raise ValueError(f"{name}={[int(i) for i in items]}: indices must be distinct and >= 0")
+    return [int(i) for i in items]
+
+
 def check_bool(name: str, value: Any) -> None:
     """``True`` or ``False`` (a numpy bool too; 0 and 1 refused).
 

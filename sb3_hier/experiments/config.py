@@ -40,8 +40,9 @@ ZOO_KEYS = frozenset(
     {"n_timesteps", "policy", "n_envs", "env_kwargs", "monitor_kwargs", "noise_type", "noise_std", "normalize"}
 )
 #: our own run keys beside rl-zoo3's: ``demonstrations`` (expert episodes loaded into the replay buffers; see
-#: :mod:`sb3_hier.experiments.demos`). ``python -m sb3_hier.zoo`` refuses entries that set them.
-RUN_KEYS = frozenset({"demonstrations"})
+#: :mod:`sb3_hier.experiments.demos`) and ``worker_from`` (a hierarchical model or run folder whose worker the new
+#: model starts with, ``load_worker``). ``python -m sb3_hier.zoo`` refuses entries that set them.
+RUN_KEYS = frozenset({"demonstrations", "worker_from"})
 
 #: constructor arguments the run machinery sets itself (never from a config).
 RESERVED_KEYS = frozenset({"env", "seed", "tensorboard_log", "verbose", "device", "_init_setup_model"})
@@ -311,7 +312,7 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
     :param hyperparams: config entry with overrides applied.
     :param action_dim: the env's action size (needed for ``noise_type``).
     :return: ``(model_kwargs, run_settings)``; run settings hold ``n_timesteps``, ``n_envs``, ``env_kwargs``,
-        ``monitor_kwargs``, ``policy``, ``demonstrations``.
+        ``monitor_kwargs``, ``policy``, ``demonstrations``, ``worker_from``.
     :raises ConfigError: on a bad value.
     """
     check_keys(algo, hyperparams, source="config")
@@ -323,7 +324,10 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
         "monitor_kwargs": dict(_evaluate_expression("monitor_kwargs", hp.pop("monitor_kwargs", None)) or {}),
         "policy": hp.pop("policy", "MlpPolicy"),
         "demonstrations": _evaluate_expression("demonstrations", hp.pop("demonstrations", None)),
+        "worker_from": hp.pop("worker_from", None),
     }
+    if run["worker_from"] is not None and not algo.startswith("h"):
+        raise ConfigError(f"worker_from={run['worker_from']!r}: only the hierarchies (hsac, hddpg) have a worker, not {algo}")
     if hp.pop("normalize", False):
         raise ConfigError("normalize: VecNormalize is not supported by the experiment tools (sub-goals are raw obs changes)")
     for key in ("policy_kwargs", "replay_buffer_kwargs"):

@@ -248,7 +248,7 @@ def check_resumed_settings(previous: Mapping[str, Any], resolved: Mapping[str, A
     :raises ConfigError: naming every setting that differs, with both values.
     """
     changed = []
-    for section in ("policy", "n_envs", "env_kwargs", "hyperparams"):
+    for section in ("policy", "n_envs", "env_kwargs", "hyperparams", "worker_from"):
         old, new = previous.get(section), resolved.get(section)
         if section == "hyperparams":
             old, new = _without_resumable(old), _without_resumable(new)
@@ -477,6 +477,7 @@ def train(
         "overrides": _jsonable(overrides),
         "hyperparams": _jsonable(model_kwargs),
         "demonstrations": _jsonable(run["demonstrations"]),
+        "worker_from": None if run["worker_from"] is None else str(run["worker_from"]),
         "eval": {"freq": eval_freq, "episodes": eval_episodes, "seed": eval_seed},
     }
     if resuming and (out / CONFIG_FILE).is_file():
@@ -499,6 +500,8 @@ def train(
     }
     if resuming and "demonstrations" in previous:
         meta["demonstrations"] = previous["demonstrations"]  # loaded at the start; the checkpointed buffers hold them
+    if resuming and "worker_from" in previous:
+        meta["worker_from"] = previous["worker_from"]  # copied at the start; the checkpoint holds the worker since
     (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
 
     tb = str(out / TB_DIR)
@@ -511,6 +514,13 @@ def train(
     else:
         model = cls(run["policy"], vec, seed=seed, verbose=verbose, tensorboard_log=tb, device=device, **model_kwargs)
         rows = []
+        if run["worker_from"] is not None:
+            try:
+                copied_ent_coef = model.load_worker(run["worker_from"])  # type: ignore[attr-defined]
+            except (ValueError, FileNotFoundError) as e:
+                raise cfg.ConfigError(str(e)) from e
+            meta["worker_from"] = {"source": str(run["worker_from"]), "ent_coef_copied": copied_ent_coef}
+            (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
         if demo_settings is not None:
             meta["demonstrations"] = add_to_model(model, demo_settings, out, env, run["env_kwargs"])
             (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
