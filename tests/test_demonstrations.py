@@ -315,6 +315,18 @@ def test_behaviour_cloning_callback_trains_both_levels(maze_env, tiny_kwargs):
         BehaviourCloning(0.0)
 
 
+def test_behaviour_cloning_leaves_a_kept_worker_as_it_is(maze_env, tiny_kwargs):
+    kwargs = {**tiny_kwargs, "learning_starts": 30, "worker_kwargs": {"trainable": False}}
+    model = HierarchicalSAC("MlpPolicy", maze_env, **kwargs)
+    load_demonstrations(model, maze_episodes(maze_env, 2), demo_fraction=0.25)
+    worker_before = {k: v.clone() for k, v in model.policy.worker.state_dict().items()}
+    manager_before = [p.detach().clone() for p in model.policy.manager.actor.parameters()]
+    model.learn(120, callback=BehaviourCloning(1.0, q_filter=False))
+    for name, tensor in model.policy.worker.state_dict().items():
+        th.testing.assert_close(tensor, worker_before[name], msg=name)
+    assert any(not th.equal(a, b) for a, b in zip(manager_before, model.policy.manager.actor.parameters()))
+
+
 def test_plain_replay_buffer_is_untouched_without_demos(maze_env):
     model = SAC("MlpPolicy", maze_env, buffer_size=100)
     assert type(model.replay_buffer) is ReplayBuffer

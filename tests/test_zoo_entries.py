@@ -53,7 +53,9 @@ def test_zoo_entry_builds_and_trains(path, env_id):
         load_demonstrations(model, collect_demonstrations(env, 1, action_noise=settings.action_noise), settings.demo_fraction)
         callbacks = settings.callbacks()
     model.learn(STEPS, callback=callbacks)
-    assert model.num_timesteps == STEPS and model._n_updates > 0
+    assert model.num_timesteps == STEPS
+    kept_worker = algo.startswith("h") and not model.worker_config.trainable  # only the manager trains
+    assert model._n_manager_updates > 0 if kept_worker else model._n_updates > 0
     env.close()
 
 

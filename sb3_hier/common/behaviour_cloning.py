@@ -82,17 +82,19 @@ class BehaviourCloning(BaseCallback):
         model: Any = self.model
         if model.num_timesteps <= model.learning_starts:
             return
-        # as many steps as the training round that follows (gradient_steps=-1: one per env step collected)
-        steps = model.gradient_steps if model.gradient_steps > 0 else model.train_freq.frequency * model.n_envs
-        buffer = model.replay_buffer
-        n = max(buffer.n_demo_rows(model.batch_size), 1)
-        level = model.policy.worker if hasattr(model.policy, "worker") else model.policy
-        logs = []
         model.policy.set_training_mode(True)
-        for _ in range(steps):
-            demo = buffer.demos.sample(n)
-            logs.append(behaviour_cloning_step(level, demo.observations, demo.actions, self.weight, self.q_filter))
-        self._record("bc", logs)
+        worker_config = getattr(model, "worker_config", None)
+        if worker_config is None or worker_config.trainable:  # a kept worker (trainable=False) is not cloned either
+            # as many steps as the training round that follows (gradient_steps=-1: one per env step collected)
+            steps = model.gradient_steps if model.gradient_steps > 0 else model.train_freq.frequency * model.n_envs
+            buffer = model.replay_buffer
+            n = max(buffer.n_demo_rows(model.batch_size), 1)
+            level = model.policy.worker if hasattr(model.policy, "worker") else model.policy
+            logs = []
+            for _ in range(steps):
+                demo = buffer.demos.sample(n)
+                logs.append(behaviour_cloning_step(level, demo.observations, demo.actions, self.weight, self.q_filter))
+            self._record("bc", logs)
         if hasattr(model, "manager_buffer"):
             self._manager_step(model)
 
