@@ -503,40 +503,38 @@ def test_robustness_markdown_orders_columns_and_puts_the_expert_last():
     assert "(1 seed)" in md and "expert: the scripted policy" in md and "SensorNoise std" in md
 
 
+def _assert_same_worker(model, other):
+    for name, tensor in other.policy.worker.state_dict().items():
+        np.testing.assert_array_equal(model.policy.worker.state_dict()[name].numpy(), tensor.numpy(), err_msg=name)
+
+
 def test_train_starts_from_another_runs_worker_and_keeps_it(tmp_path):
     # the point mass's own 6 entries; a Dense/sparse pair stands in for two tasks with the same robot
     seen = ["worker_kwargs.observation_dims=[0, 1, 2, 3, 4, 5]"]
     source = train("hsac", ENV, tmp_path / "source", timesteps=150, hparams=[*TINY_H, *seen], env_kwargs=SHORT, eval_freq=0)
     kept = [*TINY_H, *seen, f"worker_from={tmp_path / 'source'}", "worker_kwargs.trainable=False"]
-    target = train(
-        "hsac",
-        "sb3_hier/PointMass-v0",
-        tmp_path / "target",
-        timesteps=150,
-        hparams=kept,
-        env_kwargs=SHORT,
-        eval_freq=100,
-        eval_episodes=1,
-    )
-    for name, tensor in source.model.policy.worker.state_dict().items():
-        np.testing.assert_array_equal(target.model.policy.worker.state_dict()[name].numpy(), tensor.numpy(), err_msg=name)
+
+    def train_target(steps: int):
+        return train(
+            "hsac",
+            "sb3_hier/PointMass-v0",
+            tmp_path / "target",
+            timesteps=steps,
+            hparams=kept,
+            env_kwargs=SHORT,
+            eval_freq=100,
+            eval_episodes=1,
+        )
+
+    target = train_target(150)
+    _assert_same_worker(target.model, source.model)
     meta = json.loads((tmp_path / "target" / "run.json").read_text())
     assert meta["worker_from"] == {"source": str(tmp_path / "source"), "ent_coef_copied": False}  # zoo: fixed α 0.2
     assert yaml.safe_load((tmp_path / "target" / "config.yml").read_text())["worker_from"] == str(tmp_path / "source")
     # a resume keeps the checkpoint's worker; another worker_from would not apply, so it is refused
-    resumed = train(
-        "hsac",
-        "sb3_hier/PointMass-v0",
-        tmp_path / "target",
-        timesteps=250,
-        hparams=kept,
-        env_kwargs=SHORT,
-        eval_freq=100,
-        eval_episodes=1,
-    )
+    resumed = train_target(250)
     assert json.loads((tmp_path / "target" / "run.json").read_text())["worker_from"] == meta["worker_from"]
-    for name, tensor in source.model.policy.worker.state_dict().items():
-        np.testing.assert_array_equal(resumed.model.policy.worker.state_dict()[name].numpy(), tensor.numpy(), err_msg=name)
+    _assert_same_worker(resumed.model, source.model)
     elsewhere = [*TINY_H, *seen, f"worker_from={tmp_path}", "worker_kwargs.trainable=False"]
     with pytest.raises(cfg.ConfigError, match="worker_from.*->"):
         train("hsac", "sb3_hier/PointMass-v0", tmp_path / "target", timesteps=300, hparams=elsewhere, env_kwargs=SHORT)

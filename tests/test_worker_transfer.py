@@ -15,15 +15,6 @@ from sb3_hier.common.log_likelihood import plain_relu_layers, squashed_gaussian_
 from sb3_hier.envs.point import PointMassEnv
 
 SHARED = [0, 1, 2, 3, 4, 5]  # the point mass's own entries; the padding stands for another task's object entries
-TINY = dict(
-    learning_starts=30,
-    batch_size=8,
-    buffer_size=2_000,
-    manager_kwargs={"batch_size": 4, "buffer_size": 200},
-    manager_period=3,
-    policy_kwargs=dict(net_arch=[16]),
-    seed=0,
-)
 
 
 class Padded(gym.ObservationWrapper):
@@ -44,10 +35,17 @@ class Padded(gym.ObservationWrapper):
         return np.concatenate([observation, self._rng.uniform(-1, 1, self.extra)]).astype(np.float32)
 
 
-def _model(extra: int, algo=HierarchicalSAC, worker=None, **kwargs):
-    worker_kwargs = {"observation_dims": SHARED, **(worker or {})}
-    settings = {"goal_dims": [0, 1], "goal_range": 1.0, **TINY, **kwargs}
-    return algo("MlpPolicy", Padded(extra), worker_kwargs=worker_kwargs, **settings)
+@pytest.fixture
+def model_of(tiny_kwargs):
+    """``model_of(extra, algo=..., worker={...}, **kwargs)``: a tiny hierarchy on the point mass with ``extra``
+    padding entries, its worker seeing the point mass's own entries."""
+
+    def make(extra: int, algo=HierarchicalSAC, worker=None, **kwargs):
+        worker_kwargs = {"observation_dims": SHARED, **(worker or {})}
+        settings = {"goal_dims": [0, 1], "goal_range": 1.0, **tiny_kwargs, **kwargs}
+        return algo("MlpPolicy", Padded(extra), worker_kwargs=worker_kwargs, **settings)
+
+    return make
 
 
 def _worker_actions(model, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -62,8 +60,8 @@ def _inputs(obs_dim: int, n: int = 5, seed: int = 1) -> tuple[np.ndarray, np.nda
 
 # ---------------------------------------------------------------------------------------------- observation_dims
 @pytest.mark.parametrize("algo", [HierarchicalSAC, HierarchicalDDPG])
-def test_the_worker_sees_only_its_observation_dims_and_the_goal(algo, tmp_path):
-    model = _model(3, algo)
+def test_the_worker_sees_only_its_observation_dims_and_the_goal(algo, tmp_path, model_of):
+    model = model_of(3, algo)
     assert isinstance(model.policy.worker.actor.features_extractor, ObservationSubset)
     obs, goal = _inputs(9)
     actions = _worker_actions(model, obs, goal)
@@ -86,7 +84,7 @@ def test_the_worker_sees_only_its_observation_dims_and_the_goal(algo, tmp_path):
     np.testing.assert_allclose(_worker_actions(loaded, other_objects, goal), _worker_actions(model, obs, goal), rtol=1e-6)
 
 
-def test_observation_dims_errors_name_the_option():
+def test_observation_dims_errors_name_the_option(model_of):
     for value, error, words in [
         ([9], ValueError, r"observation_dims'\]=\[9\].*\[0, 8\]"),
         ([1, 1], ValueError, r"observation_dims'\]=\[1, 1\].*distinct"),
@@ -100,15 +98,15 @@ def test_observation_dims_errors_name_the_option():
                 "MlpPolicy", Padded(3), goal_dims=[0, 1], goal_range=1.0, worker_kwargs={"observation_dims": value}
             )
     with pytest.raises(ValueError, match="features_extractor_class.*observation_dims.*give one"):
-        _model(3, policy_kwargs=dict(net_arch=[16], worker_net_kwargs=dict(features_extractor_class=ObservationSubset)))
+        model_of(3, policy_kwargs=dict(net_arch=[16], worker_net_kwargs=dict(features_extractor_class=ObservationSubset)))
     with pytest.raises(TypeError, match=r"trainable'\]=1"):
-        _model(3, worker={"trainable": 1})
+        model_of(3, worker={"trainable": 1})
     # range() is a sequence of ints, as a user writes it for the Panda robot entries
-    assert _model(3, worker={"observation_dims": range(6)}).worker_config.observation_dims == SHARED
+    assert model_of(3, worker={"observation_dims": range(6)}).worker_config.observation_dims == SHARED
 
 
-def test_the_log_likelihood_fast_path_reads_the_subset_as_sb3_does():
-    model = _model(3)
+def test_the_log_likelihood_fast_path_reads_the_subset_as_sb3_does(model_of):
+    model = model_of(3)
     actor = model.policy.worker.actor
     assert plain_relu_layers(actor) is not None  # the subset does not push the relabelling onto the slow path
     rng = np.random.default_rng(0)
@@ -122,13 +120,13 @@ def test_the_log_likelihood_fast_path_reads_the_subset_as_sb3_does():
 
 # ---------------------------------------------------------------------------------------------- load_worker
 @pytest.mark.parametrize("form", ["model", "zip", "run folder"])
-def test_load_worker_copies_the_worker_between_envs_of_different_sizes(form, tmp_path):
-    source = _model(2, ent_coef="auto")
+def test_load_worker_copies_the_worker_between_envs_of_different_sizes(form, tmp_path, model_of):
+    source = model_of(2, ent_coef="auto")
     source.learn(80)  # trained: its weights are not the target's initial ones
     (tmp_path / "run").mkdir()
     source.save(tmp_path / "run" / "model.zip")
     given = {"model": source, "zip": tmp_path / "run" / "model", "run folder": tmp_path / "run"}[form]
-    target = _model(4, ent_coef="auto", seed=1)
+    target = model_of(4, ent_coef="auto", seed=1)
     manager_before = [p.clone() for p in target.policy.manager.parameters()]
     obs_source, goal = _inputs(8)
     obs_target = np.concatenate([obs_source[:, :6], np.zeros((5, 4), np.float32)], axis=1)  # same robot, other task
@@ -140,47 +138,49 @@ def test_load_worker_copies_the_worker_between_envs_of_different_sizes(form, tmp
         th.testing.assert_close(target.policy.worker.critic_target.state_dict()[name], tensor)
     for before, after in zip(manager_before, target.policy.manager.parameters()):
         th.testing.assert_close(before, after)  # the manager is the target's own
-    target.learn(40)  # and trains afterwards (the fused optimizers hold the same tensors)
+    target.learn(80)  # and trains afterwards (the fused optimizers hold the same tensors)
 
 
-def test_a_fixed_entropy_coefficient_stays_the_receiving_models_own():
-    source = _model(2, ent_coef="auto_0.5")
-    target = _model(4, ent_coef=0.05)
+def test_a_fixed_entropy_coefficient_stays_the_receiving_models_own(model_of):
+    source = model_of(2, ent_coef="auto_0.5")
+    target = model_of(4, ent_coef=0.05)
     assert target.load_worker(source) is False
     assert float(target.policy.worker_ent_coef.value()) == pytest.approx(0.05)
 
 
-def test_load_worker_refuses_workers_of_another_shape(tmp_path):
-    source = _model(2)
+def test_load_worker_refuses_workers_of_another_shape(tmp_path, model_of, tiny_kwargs):
+    source = model_of(2)
     with pytest.raises(ValueError, match="sees 6 observation entries and 2 goal dims, this model's 9 and 2"):
-        HierarchicalSAC("MlpPolicy", Padded(3), goal_dims=[0, 1], goal_range=1.0, **TINY).load_worker(source)
+        HierarchicalSAC("MlpPolicy", Padded(3), goal_dims=[0, 1], goal_range=1.0, **tiny_kwargs).load_worker(source)
     with pytest.raises(ValueError, match="6 observation entries and 2 goal dims, this model's 6 and 3"):
-        _model(3, goal_dims=[0, 1, 2]).load_worker(source)
+        model_of(3, goal_dims=[0, 1, 2]).load_worker(source)
     with pytest.raises(ValueError, match="differ in size.*same net_arch"):
-        _model(3, policy_kwargs=dict(net_arch=[8])).load_worker(source)
+        model_of(3, policy_kwargs=dict(net_arch=[8, 8])).load_worker(source)
+    with pytest.raises(ValueError, match="other networks.*as many layers"):
+        model_of(3, policy_kwargs=dict(net_arch=[16])).load_worker(source)
     with pytest.raises(ValueError, match="other networks.*HierarchicalDDPG"):
-        _model(3, HierarchicalDDPG).load_worker(source)
+        model_of(3, HierarchicalDDPG).load_worker(source)
     with pytest.raises(FileNotFoundError, match="neither model.zip nor checkpoint/model.zip"):
-        _model(3).load_worker(tmp_path)
+        model_of(3).load_worker(tmp_path)
     with pytest.raises(FileNotFoundError, match="no saved model"):
-        _model(3).load_worker(tmp_path / "missing.zip")
+        model_of(3).load_worker(tmp_path / "missing.zip")
     wide = HierarchicalSAC(
         "MlpPolicy",
         gym.wrappers.RescaleAction(Padded(3), np.float32(-2.0), np.float32(2.0)),
         goal_dims=[0, 1],
         goal_range=1.0,
         worker_kwargs={"observation_dims": SHARED},
-        **TINY,
+        **tiny_kwargs,
     )
     with pytest.raises(ValueError, match="acts in"):
         wide.load_worker(source)
 
 
 # ---------------------------------------------------------------------------------------------- trainable=False
-def test_a_kept_worker_does_not_change_while_the_manager_learns(tmp_path):
-    source = _model(2)
+def test_a_kept_worker_does_not_change_while_the_manager_learns(tmp_path, model_of):
+    source = model_of(2)
     source.learn(60)
-    target = _model(4, worker={"trainable": False}, seed=1)
+    target = model_of(4, worker={"trainable": False}, seed=1)
     target.load_worker(source)
     worker_before = {k: v.clone() for k, v in target.policy.worker.state_dict().items()}
     manager_before = [p.clone() for p in target.policy.manager.parameters()]
@@ -192,7 +192,7 @@ def test_a_kept_worker_does_not_change_while_the_manager_learns(tmp_path):
     target.save(tmp_path / "kept.zip")
     assert HierarchicalSAC.load(tmp_path / "kept.zip").worker_config.trainable is False
     # the same run with a trainable worker does change it (what the test above would miss if nothing trained)
-    trained = _model(4, seed=1)
+    trained = model_of(4, seed=1)
     trained.load_worker(source)
     trained.learn(120)
     assert any(not th.equal(v, worker_before[k]) for k, v in trained.policy.worker.state_dict().items())

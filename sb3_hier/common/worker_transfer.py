@@ -124,7 +124,8 @@ def copy_worker(model: Any, source: Any) -> bool:
         missing, extra = sorted(set(target) - set(weights.networks)), sorted(set(weights.networks) - set(target))
         raise ValueError(
             f"load_worker: {weights.source}'s worker has other networks than this model's (missing {missing[:4]}, "
-            f"unexpected {extra[:4]}): a SAC worker goes into HierarchicalSAC, a DDPG one into HierarchicalDDPG"
+            f"unexpected {extra[:4]}): a SAC worker goes into HierarchicalSAC, a DDPG one into HierarchicalDDPG, with as many "
+            "layers (net_arch)"
         )
     shapes = [
         (k, tuple(v.shape), tuple(weights.networks[k].shape))
