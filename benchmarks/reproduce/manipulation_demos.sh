@@ -5,7 +5,7 @@
 # stochastic episodes every 10k steps) checkpoints model + replay buffers (demonstrations included), so running the
 # script again resumes. Then the curves, the shareable part of each run folder, and the manager ablation of every
 # HSAC seed (sb3-hier evaluate --manager-ablation, 50 episodes per mode) and the sub-goal timeline of two episodes of
-# HSAC seed 0. Seed paper: 10M steps x 5 seeds.
+# HSAC seed 0, and 50 deterministic episodes of every final model. Seed paper: 10M steps x 5 seeds.
 # Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace; RUN_ROOT=..., STEPS=..., SEEDS=...)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -32,6 +32,9 @@ done
 sb3-hier plot "$RUNS" --out "$OUT" --title "$title, seeds $SEEDS"
 bash benchmarks/reproduce/collect_runs.sh "$RUNS" "$OUT" hsac sac
 for seed in $SEEDS; do
+  for algo in hsac sac; do  # 50 deterministic episodes of the final model: success at any step and at the end
+    sb3-hier evaluate "$RUNS/$algo/${slug}_$seed" --episodes 50 --out "$OUT/final_eval_${algo}_seed$seed.csv"
+  done
   run="$RUNS/hsac/${slug}_$seed"
   sb3-hier evaluate "$run" --manager-ablation --episodes 50 --out "$OUT/manager_ablation_seed$seed.csv"
 done
