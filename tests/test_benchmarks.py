@@ -538,3 +538,14 @@ def test_benchmarks_use_public_names_that_exist(script):
                 assert hasattr(module, alias.name) or importlib.util.find_spec(f"{node.module}.{alias.name}"), (
                     f"{script.name}:{node.lineno}: {node.module} has no {alias.name}"
                 )
+
+
+def test_goalenv_her_refuses_an_unknown_task_before_anything_runs(tmp_path):
+    # a misspelt ENVS entry must stop the script before any run (or its folders) starts, not after hours of the others;
+    # PATH without the venv: were the check gone, no real training could start here
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduce" / "goalenv_her.sh"
+    env = {**os.environ, "RUN_ROOT": str(tmp_path / "runs"), "ENVS": "UMaze Fetchpush", "PATH": "/usr/bin:/bin"}
+    result = subprocess.run(["/bin/bash", str(script)], env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert "unknown task 'Fetchpush' (UMaze, Medium or FetchPush)" in result.stderr
+    assert not (tmp_path / "runs").exists()
