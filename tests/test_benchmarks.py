@@ -306,6 +306,7 @@ SCRIPT_ARGS = {
     "collect_runs.sh": ["runs_in", "results/out", "hsac"],
     "lift_ddpg_hddpg.sh": ["ddpg"],
     "manipulation_demos.sh": ["stack"],
+    "manipulation_robustness.sh": ["pickplace"],
 }
 #: the programs the scripts call, replaced by a stub that records its arguments
 STUBBED = ("python", "sb3-hier", "git", "cp", "mv")
@@ -410,7 +411,9 @@ def test_reproduce_script_trains_under_run_root_and_writes_only_data_to_results(
             assert not any(a.endswith((".zip", ".pkl")) for a in args), (script.name, args)
         if program == "sb3-hier" and args and not args[0].startswith("-"):
             _check_cli_call(script.name, args)
-    if script.name != "collect_runs.sh":
+    if script.name == "manipulation_robustness.sh":  # evaluates the models manipulation_demos.sh trained
+        assert trains == 0 and sum(args[:1] == ["robustness"] for program, *args in calls) == 5, calls
+    elif script.name != "collect_runs.sh":
         assert trains > 0 or script.name == "reach_time_overlap.sh", f"{script.name}: ran nothing"
     if script.name in ("lift.sh", "reach.sh", "reach_torque.sh", "stack.sh", "reach_hiro_schedule.sh"):
         assert any(program == "git" for program, *_ in calls), "collect_runs.sh records the commit"
@@ -549,3 +552,13 @@ def test_goalenv_her_refuses_an_unknown_task_before_anything_runs(tmp_path):
     assert result.returncode == 2
     assert "unknown task 'Fetchpush' (UMaze, Medium or FetchPush)" in result.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_manipulation_robustness_refuses_a_misspelt_perturbation_before_evaluating(tmp_path):
+    # a misspelt name must stop the script before any (hours-long) sweep starts, not after the others;
+    # PATH without the venv: were the check gone, sb3-hier would not be found and the message would differ
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduce" / "manipulation_robustness.sh"
+    env = {**os.environ, "RUN_ROOT": str(tmp_path / "runs"), "PATH": "/usr/bin:/bin", "PERTURBATIONS": "hand frictoin"}
+    result = subprocess.run(["/bin/bash", str(script), "pickplace"], env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert "PERTURBATIONS: unknown 'frictoin'" in result.stderr
