@@ -312,9 +312,10 @@ SCRIPT_ARGS = {
 STUBBED = ("python", "sb3-hier", "git", "cp", "mv")
 
 
-def _dry_run(script: Path, tmp_path: Path) -> tuple[list[list[str]], Path]:
+def _dry_run(script: Path, tmp_path: Path, extra_env: dict[str, str] | None = None) -> tuple[list[list[str]], Path]:
     """Run ``script`` from a copy of ``benchmarks/reproduce`` in an empty tree with training, copying and git replaced
-    by stubs; every stubbed call comes back as ``[program, *args]``, in order."""
+    by stubs (``extra_env`` added to its environment); every stubbed call comes back as ``[program, *args]``, in
+    order."""
     tree, run_root, log = tmp_path / "tree", tmp_path / "run_root", tmp_path / "calls.log"
     shutil.copytree(REPRODUCE, tree / "benchmarks" / "reproduce")
     for folder in (ROOT / "results").rglob("*"):  # the results folders exist in a checkout (redirects write there)
@@ -331,6 +332,7 @@ def _dry_run(script: Path, tmp_path: Path) -> tuple[list[list[str]], Path]:
         )
         stub.chmod(0o755)
     env = {**os.environ, "PATH": f"{stubs}{os.pathsep}{os.environ['PATH']}", "CALLS": str(log), "RUN_ROOT": str(run_root)}
+    env.update(extra_env or {})
     env.pop("PYTHON", None)
     target = tree / "benchmarks" / "reproduce" / script.name
     proc = subprocess.run(["bash", str(target), *SCRIPT_ARGS.get(script.name, [])], capture_output=True, text=True,
@@ -543,22 +545,54 @@ def test_benchmarks_use_public_names_that_exist(script):
                 )
 
 
+def _run_without_the_venv(name: str, args: list[str], run_root: Path, **env_vars: str) -> subprocess.CompletedProcess:
+    """Run a reproduce script with PATH stripped of the venv: were its input check gone, no real training or
+    evaluation could start, and its error message would be a missing ``sb3-hier`` instead."""
+    env = {**os.environ, "RUN_ROOT": str(run_root), "PATH": "/usr/bin:/bin", **env_vars}
+    return subprocess.run(["/bin/bash", str(REPRODUCE / name), *args], env=env, capture_output=True, text=True, timeout=60)
+
+
 def test_goalenv_her_refuses_an_unknown_task_before_anything_runs(tmp_path):
-    # a misspelt ENVS entry must stop the script before any run (or its folders) starts, not after hours of the others;
-    # PATH without the venv: were the check gone, no real training could start here
-    script = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduce" / "goalenv_her.sh"
-    env = {**os.environ, "RUN_ROOT": str(tmp_path / "runs"), "ENVS": "UMaze Fetchpush", "PATH": "/usr/bin:/bin"}
-    result = subprocess.run(["/bin/bash", str(script)], env=env, capture_output=True, text=True, timeout=60)
+    # a misspelt ENVS entry must stop the script before any run (or its folders) starts, not after hours of the others
+    result = _run_without_the_venv("goalenv_her.sh", [], tmp_path / "runs", ENVS="UMaze Fetchpush")
     assert result.returncode == 2
     assert "unknown task 'Fetchpush' (UMaze, Medium or FetchPush)" in result.stderr
     assert not (tmp_path / "runs").exists()
 
 
 def test_manipulation_robustness_refuses_a_misspelt_perturbation_before_evaluating(tmp_path):
-    # a misspelt name must stop the script before any (hours-long) sweep starts, not after the others;
-    # PATH without the venv: were the check gone, sb3-hier would not be found and the message would differ
-    script = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduce" / "manipulation_robustness.sh"
-    env = {**os.environ, "RUN_ROOT": str(tmp_path / "runs"), "PATH": "/usr/bin:/bin", "PERTURBATIONS": "hand frictoin"}
-    result = subprocess.run(["/bin/bash", str(script), "pickplace"], env=env, capture_output=True, text=True, timeout=60)
+    # a misspelt name must stop the script before any (hours-long) sweep starts, not after the others
+    result = _run_without_the_venv("manipulation_robustness.sh", ["pickplace"], tmp_path / "runs",
+                                   PERTURBATIONS="hand frictoin")  # fmt: skip
     assert result.returncode == 2
     assert "PERTURBATIONS: unknown 'frictoin'" in result.stderr
+
+
+#: what each perturbation of manipulation_robustness.sh must evaluate: the runs it reads (below RUN_ROOT) and the
+#: options that make it that perturbation
+ROBUSTNESS_PERTURBATIONS = {
+    "hand": ("pickplace_demos", {"--push-body": ["hand"], "--max-force": ["120"], "--modes": ["deterministic", "stochastic"]}),
+    "hand_manager_frozen": ("pickplace_demos/hsac", {"--push-body": ["hand"], "--manager": ["replan", "frozen"]}),
+    "object": ("pickplace_demos", {"--push-body": ["object"], "--max-force": ["8"]}),
+    "noise": ("pickplace_demos", {"--force": ["0"], "--max-noise": ["0.1"]}),
+    "friction": ("pickplace_demos", {"--force": ["0"], "--friction": ["0.02-0.02", "0.05-0.05", "0.1-0.1", "0.5-0.5",
+                                                                      "2-2", "0.5-1.5"]}),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("subset", [["friction"], ["hand", "noise"], list(ROBUSTNESS_PERTURBATIONS)], ids=" ".join)
+def test_manipulation_robustness_runs_the_chosen_perturbations_each_into_its_own_folder(tmp_path, subset):
+    calls, run_root = _dry_run(REPRODUCE / "manipulation_robustness.sh", tmp_path,
+                               {"PERTURBATIONS": " ".join(subset), "EPISODES": "7"})  # fmt: skip
+    robustness = [args for program, *args in calls if program == "sb3-hier" and args[0] == "robustness"]
+    assert [_option(args, "--out") for args in robustness] == [
+        [f"results/pickplace_demos/robustness/{name}"] for name in ROBUSTNESS_PERTURBATIONS if name in subset
+    ]
+    for args in robustness:
+        name = Path(_option(args, "--out")[0]).name
+        runs, options = ROBUSTNESS_PERTURBATIONS[name]
+        assert args[1] == str(run_root / runs), (name, args)
+        for flag, values in options.items():
+            assert _option(args, flag) == values, (name, flag, args)
+        assert _option(args, "--episodes") == ["7"], (name, args)
+        assert ("--expert" in args) == (name != "hand_manager_frozen"), (name, args)

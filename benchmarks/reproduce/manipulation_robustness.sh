@@ -33,7 +33,8 @@ for p in $PERTURBATIONS; do  # refuse a misspelt name before anything runs
   esac
 done
 export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
-common=(--episodes "$EPISODES" --until-below 0.2 --threads 1)
+each=(--episodes "$EPISODES" --threads 1)
+common=("${each[@]}" --until-below 0.2)  # the sweeps
 wanted() { [[ " $PERTURBATIONS " == *" $1 "* ]]; }
 hand=(--push-body hand --force 0 5 10 15 --force-step 20 --max-force 120)
 if wanted hand; then
@@ -52,5 +53,5 @@ if wanted noise; then
 fi
 if wanted friction; then  # fixed columns, no sweep to stop
   sb3-hier robustness "$RUNS" --force 0 --friction 0.02-0.02 0.05-0.05 0.1-0.1 0.5-0.5 2-2 0.5-1.5 --expert \
-    --episodes "$EPISODES" --threads 1 --out "$OUT/friction"
+    "${each[@]}" --out "$OUT/friction"
 fi
