@@ -4,7 +4,7 @@
 # with zoo_configs/torque/' Reach settings (JOINT_TORQUE, horizon 50, lr 1e-3, gamma 0.95, tau 0.05, 64x64 networks;
 # the hierarchies with sliding-window manager transitions). Two training processes (--jobs 2), one torch thread
 # each. Then Table 2 at 0/5/10/15 N, the robustness curve to the breaking point and the scripted expert, 50 episodes
-# per cell, and Figure 1, in results/reach_torque; the shareable part of each run folder goes to
+# per cell, the sensor-noise sweep, and Figure 1, in results/reach_torque; the shareable part of each run folder goes to
 # results/reach_torque/runs.
 # Usage: bash benchmarks/reproduce/reach_torque.sh    (RUN_ROOT=... for the run folders, default runs/; STEPS=...,
 #        ALGOS=...)
@@ -27,6 +27,10 @@ FORCES="--force 0 5 10 15 --force-step 20 --max-force 120 --until-below 0.2 --pu
 sb3-hier robustness "$RUNS" $FORCES --modes deterministic stochastic --expert --out results/reach_torque
 # shellcheck disable=SC2086
 sb3-hier robustness "$RUNS/hsac" $FORCES --manager replan frozen --out results/reach_torque/manager_frozen
+# sensor noise on every observation entry, the manipulation protocol (sigma 0.005, then 0.01 steps up to 0.1, until the
+# best policy is below 20 %); friction is not swept: nothing in Reach touches anything but the air
+sb3-hier robustness "$RUNS" --force 0 --noise 0.005 --noise-step 0.01 --max-noise 0.1 --until-below 0.2 --episodes 50 \
+  --expert --out results/reach_torque/noise
 sb3-hier plot "$RUNS" --out results/reach_torque --robustness results/reach_torque/robustness.csv \
   --title "Panda Reach (JOINT_TORQUE, horizon 50), $STEPS steps, 3 seeds"
 # shellcheck disable=SC2086
