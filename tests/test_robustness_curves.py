@@ -219,6 +219,22 @@ def test_plot_robustness_reads_an_old_csv_and_draws_every_dimension(tmp_path):
         plot_robustness(old, tmp_path / "none.png", ["noise"])
 
 
+def test_plot_robustness_puts_friction_on_its_scale_and_a_range_over_its_span(tmp_path):
+    from sb3_hier.experiments.plot import _robustness_curves
+
+    rows = [{"env": "e", "algo": a, "force": 0.0, "noise": 0.0, "friction": f, "n_seeds": 3, "success_mean": s,
+             "success_ci95": 0.05} for a in ("sac", "expert")
+            for f, s in (("", 0.9), ("0.02-0.02", 0.5), ("2.0-2.0", 0.8), ("0.5-1.5", 0.85))]  # fmt: skip
+    curves = _robustness_curves(rows)
+    assert list(curves) == [("e", "friction")]
+    sac = sorted(curves[("e", "friction")][("sac", "deterministic", "replan")])
+    # x 0.02 and x 2 lie at opposite ends, not next to each other as their deviations from 1 (0.98, 1.0) would put them
+    middle = pytest.approx(np.sqrt(0.75))
+    assert [(x, m, span) for x, m, _, _, span in sac] == [
+        (0.02, 50.0, None), (middle, 85.0, (0.5, 1.5)), (1.0, 90.0, None), (2.0, 80.0, None)]  # fmt: skip
+    assert plot_robustness(rows, tmp_path / "friction.png").stat().st_size > 5_000
+
+
 # ---- a push on the task's object, on the real robosuite Lift ---------------------------------------------------------
 
 

@@ -186,27 +186,41 @@ _SETTING_STYLES = {("deterministic", "replan"): "-", ("stochastic", "replan"): "
 
 
 def _robustness_curves(agg: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], dict[tuple[str, str, str], list]]:
-    """``(env, dimension) -> (algo, mode, manager) -> [(magnitude, success %, CI %, n_seeds)]``, the unperturbed
-    column at magnitude 0 of every dimension of its env (rows of older CSVs: force on the hand, deterministic)."""
+    """``(env, dimension) -> (algo, mode, manager) -> [(x, success %, CI %, n_seeds, span)]``: ``x`` is the
+    magnitude (N, std), or on the friction axis the scale itself, the unperturbed column at 0 (friction: at 1) of every
+    dimension of its env; ``span`` is ``(low, high)`` for a friction range drawn per episode (at ``x`` = its geometric
+    mean), else None (rows of older CSVs: force on the hand, deterministic)."""
     from sb3_hier.experiments.robustness import Perturbation
     from sb3_hier.experiments.robustness_curves import COMBINED, NONE
 
-    points: list[tuple[str, str, tuple[str, str, str], tuple[float, float, float, int]]] = []
+    points: list[tuple[str, str, tuple[str, str, str], Perturbation, tuple[float, float, int]]] = []
     for r in agg:
         c = Perturbation.from_row(r)
         setting = (str(r["algo"]), str(r.get("mode") or "deterministic"), str(r.get("manager") or "replan"))
         seeds = int(float(r.get("n_seeds") or 1))  # hand-written or old tables may leave it out
-        point = (c.magnitude, 100 * float(r["success_mean"]), 100 * float(r["success_ci95"]), seeds)
         if c.dimension != COMBINED:
-            points.append((str(r["env"]), c.dimension, setting, point))
-    dims = {(env, dim) for env, dim, _, _ in points if dim != NONE}
-    dims |= {(env, "force-hand") for env, _, _, _ in points if not any(e == env for e, _ in dims)}  # only 0 N: one axis
+            points.append((str(r["env"]), c.dimension, setting, c, (100 * float(r["success_mean"]),
+                                                                    100 * float(r["success_ci95"]), seeds)))  # fmt: skip
+    dims = {(env, dim) for env, dim, *_ in points if dim != NONE}
+    dims |= {(env, "force-hand") for env, *_ in points if not any(e == env for e, _ in dims)}  # only 0 N: one axis
     curves: dict[tuple[str, str], dict[tuple[str, str, str], list]] = defaultdict(lambda: defaultdict(list))
-    for env, dim, setting, point in points:
+    for env, dim, setting, c, (m, ci, seeds) in points:
         for e, d in dims:
             if e == env and dim in (d, NONE):
-                curves[(e, d)][setting].append(point)
+                x, span = _axis_position(c, d)
+                curves[(e, d)][setting].append((x, m, ci, seeds, span))
     return curves
+
+
+def _axis_position(c: Any, dimension: str) -> tuple[float, tuple[float, float] | None]:
+    """Where a column sits on a panel's x-axis. Friction is drawn against the scale on a log axis, because its
+    deviation from 1 would put x 0.5 next to x 1.5 and x 0.02 next to x 2; a range sits at its geometric mean."""
+    if dimension != "friction":
+        return c.magnitude, None
+    if c.friction is None:  # the unperturbed column
+        return 1.0, None
+    low, high = c.friction
+    return (low, None) if low == high else (float(np.sqrt(low * high)), (low, high))
 
 
 def plot_robustness(agg: Sequence[Mapping[str, Any]], path: str | Path, dimensions: Sequence[str] | None = None) -> Path:
@@ -243,19 +257,29 @@ def plot_robustness(agg: Sequence[Mapping[str, Any]], path: str | Path, dimensio
                 ax.set_axis_off()
                 continue
             for setting, pts in sorted(curves[(env, dim)].items(), key=lambda kv: setting_order(*kv[0])):
-                x, m, ci, _ = (np.array(v) for v in zip(*sorted(pts)))
-                label = f"{setting_label(*setting)}, {seeds[setting]} seed{'' if seeds[setting] == 1 else 's'}, 95 % CI"
-                if setting[0] == EXPERT:
-                    (line,) = ax.plot(x, m, linestyle="--", color="black", marker="x", linewidth=1.4)
-                    legend.setdefault(f"{EXPERT} (scripted)", line)
-                    continue
-                colour = colours[setting[0]]
-                (line,) = ax.plot(x, m, linestyle=_SETTING_STYLES.get(setting[1:], "-"), color=colour, marker="o",
-                                  markersize=3, linewidth=1.8)  # fmt: skip
-                legend.setdefault(label, line)
-                # a rate: the t-interval of a few seeds can overshoot [0, 100]
-                ax.fill_between(x, np.clip(m - ci, 0, 100), np.clip(m + ci, 0, 100), color=colour, alpha=0.15, linewidth=0)
-            ax.set_xlabel(dimension_label(dim))
+                expert = setting[0] == EXPERT
+                colour = "black" if expert else colours[setting[0]]
+                ranges = [p for p in pts if p[4] is not None]
+                if len(ranges) < len(pts):
+                    x, m, ci = (np.array(v) for v in zip(*sorted(p[:3] for p in pts if p[4] is None)))
+                    if expert:
+                        (line,) = ax.plot(x, m, linestyle="--", color=colour, marker="x", linewidth=1.4)
+                    else:
+                        (line,) = ax.plot(x, m, linestyle=_SETTING_STYLES.get(setting[1:], "-"), color=colour,
+                                          marker="o", markersize=3, linewidth=1.8)  # fmt: skip
+                        # a rate: the t-interval of a few seeds can overshoot [0, 100]
+                        ax.fill_between(x, np.clip(m - ci, 0, 100), np.clip(m + ci, 0, 100), color=colour, alpha=0.15,
+                                        linewidth=0)  # fmt: skip
+                    label = f"{setting_label(*setting)}, {seeds[setting]} seed{'' if seeds[setting] == 1 else 's'}, 95 % CI"
+                    legend.setdefault(f"{EXPERT} (scripted)" if expert else label, line)
+                for x_mid, m_r, ci_r, _, (low, high) in ranges:  # a scale drawn per episode: a bar over its range
+                    ax.errorbar([x_mid], [m_r], xerr=[[x_mid - low], [high - x_mid]], yerr=None if expert else [[ci_r]],
+                                color=colour, marker="x" if expert else "s", markersize=4, capsize=2, linewidth=1)  # fmt: skip
+            if dim == "friction":
+                ax.set_xscale("log")
+                ax.xaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v:g}"))  # 0.1, not 10^-1
+            ax.set_xlabel("friction scale (× nominal; a bar: drawn per episode from that range)" if dim == "friction"
+                          else dimension_label(dim))  # fmt: skip
             ax.set_ylabel("success %")
             ax.set_ylim(-5, 105)
             ax.set_title(env, fontsize=10)
