@@ -6,7 +6,10 @@
 # script again resumes. Then the curves, the shareable part of each run folder, and the manager ablation of every
 # HSAC seed (sb3-hier evaluate --manager-ablation, 50 episodes per mode) and the sub-goal timeline of two episodes of
 # HSAC seed 0, and 50 deterministic episodes of every final model. Seed paper: 10M steps x 5 seeds.
-# Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace; RUN_ROOT=..., STEPS=..., SEEDS=...)
+# lift_torque is Lift under the seed paper's joint-torque control, the checkpoints of its Table 2 (its entry in the demos
+# configs names JOINT_TORQUE).
+# Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace | lift_torque; RUN_ROOT=..., STEPS=...,
+#        SEEDS=...)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
@@ -15,7 +18,8 @@ SEEDS=${SEEDS:-0 1 2}
 case ${1:-} in
   stack) env=sb3_hier/PandaStack-v0; title="Panda Stack (OSC_POSITION, horizon 150) with 100 demonstrations" ;;
   pickplace) env=sb3_hier/PandaPickPlace-v0; title="Panda Pick-and-Place (OSC_POSITION, horizon 100) with 100 demonstrations" ;;
-  *) echo "usage: $0 stack|pickplace" >&2; exit 2 ;;
+  lift_torque) env=sb3_hier/PandaLift-v0; title="Panda Lift (JOINT_TORQUE, horizon 100) with 100 demonstrations" ;;
+  *) echo "usage: $0 stack|pickplace|lift_torque" >&2; exit 2 ;;
 esac
 RUNS=$RUN_ROOT/$1_demos
 OUT=results/$1_demos

@@ -47,3 +47,10 @@ sb3_hier/PandaStack-v0:
 sb3_hier/PandaPickPlace-v0:
   <<: *default
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100, goal_blocks=(('eef_pos', 0.2),))"
+
+# Lift under the seed paper's joint-torque control (JOINT_TORQUE, its Table 2 setting), horizon 100 and the dense
+# lifting term of zoo_configs/hsac.yml's Lift entry, the same hand-displacement sub-goals (+-0.2 m per 10 steps, about
+# what the hand covers under torque on Reach); the expert's torque law records the demonstrations.
+sb3_hier/PandaLift-v0:
+  <<: *default
+  env_kwargs: "dict(controller='JOINT_TORQUE', horizon=100, task_kwargs=dict(lift_reward=1.0), goal_blocks=(('eef_pos', 0.2),))"
