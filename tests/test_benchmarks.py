@@ -312,10 +312,11 @@ SCRIPT_ARGS = {
 STUBBED = ("python", "sb3-hier", "git", "cp", "mv")
 
 
-def _dry_run(script: Path, tmp_path: Path, extra_env: dict[str, str] | None = None) -> tuple[list[list[str]], Path]:
-    """Run ``script`` from a copy of ``benchmarks/reproduce`` in an empty tree with training, copying and git replaced
-    by stubs (``extra_env`` added to its environment); every stubbed call comes back as ``[program, *args]``, in
-    order."""
+def _dry_run(script: Path, tmp_path: Path, extra_env: dict[str, str] | None = None,
+             args: list[str] | None = None) -> tuple[list[list[str]], Path]:  # fmt: skip
+    """Run ``script`` (with ``args``, default its :data:`SCRIPT_ARGS`) from a copy of ``benchmarks/reproduce`` in an
+    empty tree with training, copying and git replaced by stubs (``extra_env`` added to its environment); every
+    stubbed call comes back as ``[program, *args]``, in order."""
     tree, run_root, log = tmp_path / "tree", tmp_path / "run_root", tmp_path / "calls.log"
     shutil.copytree(REPRODUCE, tree / "benchmarks" / "reproduce")
     for folder in (ROOT / "results").rglob("*"):  # the results folders exist in a checkout (redirects write there)
@@ -335,7 +336,8 @@ def _dry_run(script: Path, tmp_path: Path, extra_env: dict[str, str] | None = No
     env.update(extra_env or {})
     env.pop("PYTHON", None)
     target = tree / "benchmarks" / "reproduce" / script.name
-    proc = subprocess.run(["bash", str(target), *SCRIPT_ARGS.get(script.name, [])], capture_output=True, text=True,
+    args = SCRIPT_ARGS.get(script.name, []) if args is None else args
+    proc = subprocess.run(["bash", str(target), *args], capture_output=True, text=True,
                           timeout=300, cwd=tmp_path, env=env)  # fmt: skip
     assert proc.returncode == 0, (script.name, proc.stderr[-2000:])
     records = log.read_text().split("\x1e")[:-1] if log.exists() else []
@@ -558,6 +560,28 @@ def test_goalenv_her_refuses_an_unknown_task_before_anything_runs(tmp_path):
     assert result.returncode == 2
     assert "unknown task 'Fetchpush' (UMaze, Medium or FetchPush)" in result.stderr
     assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("task, env_id, controller", [("stack", "sb3_hier/PandaStack-v0", "OSC_POSITION"),
+                                                      ("pickplace", "sb3_hier/PandaPickPlace-v0", "OSC_POSITION"),
+                                                      ("lift_torque", "sb3_hier/PandaLift-v0", "JOINT_TORQUE")])  # fmt: skip
+def test_manipulation_demos_trains_each_task_from_its_own_demos_entry(tmp_path, task, env_id, controller):
+    import yaml
+
+    from sb3_hier.experiments import config as cfg
+
+    calls, run_root = _dry_run(REPRODUCE / "manipulation_demos.sh", tmp_path, {"SEEDS": "0"}, args=[task])
+    trains = [args for program, *args in calls if program == "sb3-hier" and args[0] == "train"]
+    assert sorted(_option(args, "--algo")[0] for args in trains) == ["hsac", "sac"]
+    for args in trains:
+        algo, config = _option(args, "--algo")[0], _option(args, "--config")[0]
+        assert _option(args, "--env") == [env_id], args
+        assert _option(args, "--out")[0].startswith(str(run_root / f"{task}_demos" / algo)), args
+        with open(ROOT / config) as f:
+            table = yaml.safe_load(f)
+        assert env_id in table, (config, env_id)  # its own entry: `default` has no controller and no demo settings
+        entry = cfg.load_config(algo, env_id, ROOT / config)
+        assert f"controller='{controller}'" in entry["env_kwargs"] and "episodes=100" in entry["demonstrations"], entry
 
 
 def test_manipulation_robustness_refuses_a_misspelt_perturbation_before_evaluating(tmp_path):
