@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Robustness of the Stack / Pick-and-Place models trained with demonstrations (benchmarks/reproduce/manipulation_demos.sh;
-# OSC_POSITION, the controller they learned under) to the breaking point, 50 seeded episodes per cell, the scripted
+# OSC_POSITION, the controller they learned under), and of the Lift models learned under joint torque (lift_torque, the
+# seed paper's Table 2 setting), to the breaking point, 50 seeded episodes per cell, the scripted
 # expert as the reference row, one command per perturbation, into results/<task>_demos/robustness/<perturbation>:
 # * hand: pushes on the end-effector, the Reach protocol (the paper's 0/5/10/15 N, then 20 N steps up to 120 N),
 #   deterministic and sampled actions, and the HSAC workers under their re-planning manager and under the manager
 #   frozen after its first decision;
-# * object: pushes on the cube (about 0.075 kg, 0.7 N of weight), 0.5 N and 1 N, then 1 N steps up to 8 N, both
+# * object: pushes on the cube (0.07 kg, 0.7 N of weight), 0.5 N and 1 N, then 1 N steps up to 8 N, both
 #   action modes;
 # * noise: Gaussian sensor noise on every observation entry, σ 0.005, then 0.01 steps up to 0.1;
 # * friction: the fingers' and the cube's sliding friction scaled by 0.02, 0.05, 0.1, 0.5 and 2 (fixed per column) and
@@ -13,15 +14,15 @@
 # Every sweep stops at the first level where the best learned policy is below 20 %. Pushes: probability 0.1 per step,
 # 5 control steps, a random direction (ForceDisturbance's defaults, as in Table 2). The cells are cached in each run's
 # robustness.json, so running the script again only evaluates what is missing. Seed paper: 10M steps x 5 seeds.
-# Usage: bash benchmarks/reproduce/manipulation_robustness.sh TASK   (stack | pickplace; RUN_ROOT=..., EPISODES=50,
-#        PERTURBATIONS="hand hand_manager_frozen object noise friction", a subset runs only those)
+# Usage: bash benchmarks/reproduce/manipulation_robustness.sh TASK   (stack | pickplace | lift_torque; RUN_ROOT=...,
+#        EPISODES=50, PERTURBATIONS="hand hand_manager_frozen object noise friction", a subset runs only those)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
 EPISODES=${EPISODES:-50}
 case ${1:-} in
-  stack | pickplace) ;;
-  *) echo "usage: $0 stack|pickplace" >&2; exit 2 ;;
+  stack | pickplace | lift_torque) ;;
+  *) echo "usage: $0 stack|pickplace|lift_torque" >&2; exit 2 ;;
 esac
 RUNS=$RUN_ROOT/$1_demos
 OUT=results/$1_demos/robustness
