@@ -346,9 +346,19 @@ def test_cli_collect_and_info(tmp_path, capsys):
         assert json.loads(f["data"].attrs["env_args"])["env_kwargs"]["horizon"] == 25
     assert main(["demos", "info", str(path), *args]) == 0
     assert json.loads(capsys.readouterr().out)["episodes"] == 2
-    with pytest.raises(SystemExit) as stop:  # --episodes missing: a user error, exit code 2
-        main(["demos", "collect", str(path), *args])
-    assert stop.value.code == 2 and "--episodes" in capsys.readouterr().err
+    # without --env, info reads the file against the env and kwargs it was recorded with (4-D OSC actions, 25 steps)
+    assert main(["demos", "info", str(path)]) == 0
+    assert json.loads(capsys.readouterr().out)["transitions"] == 50
+    for missing, message in ((args, "--episodes"), (["--episodes", "2"], "--env ENV is required")):
+        with pytest.raises(SystemExit) as stop:  # a user error, exit code 2
+            main(["demos", "collect", str(path), *missing])
+        assert stop.value.code == 2 and message in capsys.readouterr().err
+    bare = tmp_path / "robomimic.hdf5"  # a dataset that names its robosuite env only
+    with h5py.File(bare, "w") as f:
+        f.create_group("data").attrs["env_args"] = json.dumps({"env_name": "Lift", "type": 1, "env_kwargs": {}})
+    with pytest.raises(SystemExit) as stop:
+        main(["demos", "info", str(bare)])
+    assert stop.value.code == 2 and "names no gymnasium env id; pass --env ENV" in capsys.readouterr().err
 
 
 def test_train_records_loads_and_resumes_with_demonstrations(tmp_path):

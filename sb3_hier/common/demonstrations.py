@@ -216,6 +216,25 @@ def write_demonstrations(
     return path
 
 
+def recorded_env(path: str | Path) -> tuple[str, dict[str, Any]]:
+    """The env id and keyword arguments a demonstration file was recorded with (``""`` and ``{}`` when the file does
+    not say: a robosuite or robomimic dataset names its robosuite env, not a gymnasium id).
+
+    :raises FileNotFoundError: no such file.
+    """
+    with require("robosuite", feature="demonstration files (hdf5)"):
+        import h5py
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"demonstrations file {str(path)!r} does not exist")
+    with h5py.File(path, "r") as f:
+        attrs = f["data"].attrs if "data" in f else {}
+        env_id = attrs.get("env_id", "")
+        env_args = json.loads(attrs.get("env_args", "{}"))
+    return str(env_id), dict(env_args.get("env_kwargs") or {})
+
+
 def _episode_groups(data: Any) -> list[str]:
     # demo_0, demo_1, ..., demo_10 in numeric order (robomimic's own sort)
     names = [n for n in data.keys() if n.startswith("demo_")]

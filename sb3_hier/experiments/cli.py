@@ -245,6 +245,15 @@ def cmd_demos(args: argparse.Namespace) -> int:
     from sb3_hier.experiments import demos
 
     env_kwargs: dict[str, Any] = {}
+    if args.env is None:
+        if args.action == "collect":
+            raise ValueError("sb3-hier demos collect: --env ENV is required (a Panda task, e.g. sb3_hier/PandaLift-v0)")
+        # info reads the file against the env it was recorded in, unless --env names another
+        from sb3_hier.common.demonstrations import recorded_env
+
+        args.env, env_kwargs = recorded_env(args.file)
+        if not args.env:
+            raise ValueError(f"sb3-hier demos info {args.file}: the file names no gymnasium env id; pass --env ENV")
     if args.algo is not None:  # the env settings the model will learn with: those of its config entry
         from sb3_hier.experiments import config as cfg
 
@@ -387,7 +396,8 @@ def add_commands(sub: Any) -> None:
     d = sub.add_parser("demos", help="record the scripted expert into a demonstration file (robomimic hdf5), or describe one")
     d.add_argument("action", choices=["collect", "info"], help="collect: run the expert and write FILE; info: summarise FILE")
     d.add_argument("file", help="the hdf5 file")
-    d.add_argument("--env", required=True, help="env id, e.g. sb3_hier/PandaStack-v0 (collect: a Panda task)")
+    d.add_argument("--env", default=None, help="env id, e.g. sb3_hier/PandaStack-v0 (collect: a Panda task, required; "
+                   "info: default the env and env kwargs the file was recorded with)")  # fmt: skip
     d.add_argument("--episodes", type=int, default=None, help="collect: episodes to record")
     d.add_argument("--action-noise", type=float, default=0.0, help="collect: Gaussian noise std, fraction of the action range")
     d.add_argument("--seed", type=int, default=20_000, help="collect: reset seed of the first episode")
