@@ -53,4 +53,7 @@ sb3_hier/PandaPickPlace-v0:
 # what the hand covers under torque on Reach); the expert's torque law records the demonstrations.
 sb3_hier/PandaLift-v0:
   <<: *default
+  ent_coef: 0.01                      # the worker's alpha fixed where flat SAC's learned one settles: learned from
+                                      # 0.01 it ran away to 2 by 25k, the worker's critic loss to 4e4 and success
+                                      # stayed at 0-10 % to 40k (docs/benchmarks.md)
   env_kwargs: "dict(controller='JOINT_TORQUE', horizon=100, task_kwargs=dict(lift_reward=1.0), goal_blocks=(('eef_pos', 0.2),))"
