@@ -584,6 +584,16 @@ def test_manipulation_demos_trains_each_task_from_its_own_demos_entry(tmp_path, 
         assert f"controller='{controller}'" in entry["env_kwargs"] and "episodes=100" in entry["demonstrations"], entry
 
 
+def test_reach_torque_sweeps_sensor_noise_on_every_run_with_the_expert(tmp_path):
+    calls, run_root = _dry_run(REPRODUCE / "reach_torque.sh", tmp_path)
+    noise = [args for program, *args in calls if program == "sb3-hier" and args[0] == "robustness" and "--noise" in args]
+    assert len(noise) == 1, calls
+    args = noise[0]
+    assert args[1] == str(run_root / "reach_torque") and "--expert" in args, args  # all four algorithms, one table
+    assert _option(args, "--force") == ["0"] and _option(args, "--max-noise") == ["0.1"], args
+    assert _option(args, "--out") == ["results/reach_torque/noise"], args
+
+
 def test_manipulation_robustness_refuses_a_misspelt_perturbation_before_evaluating(tmp_path):
     # a misspelt name must stop the script before any (hours-long) sweep starts, not after the others
     result = _run_without_the_venv("manipulation_robustness.sh", ["pickplace"], tmp_path / "runs",

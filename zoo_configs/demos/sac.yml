@@ -25,7 +25,7 @@ sb3_hier/PandaPickPlace-v0:
 
 # Lift under the seed paper's joint-torque control (JOINT_TORQUE: 7 joint torques + gripper, the setting of its
 # Table 2), horizon 100 and the dense lifting term of zoo_configs/sac.yml's Lift entry; the expert's Cartesian PD law
-# through the Jacobian records the demonstrations (90 % success at 10 % action noise).
+# through the Jacobian records the demonstrations (99 of the 100 recorded episodes lift the cube at 10 % action noise).
 sb3_hier/PandaLift-v0:
   <<: *default
   env_kwargs: "dict(controller='JOINT_TORQUE', horizon=100, task_kwargs=dict(lift_reward=1.0))"
