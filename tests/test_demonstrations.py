@@ -15,7 +15,13 @@ import sb3_hier.envs  # noqa: F401
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
 from sb3_hier.common.behaviour_cloning import BehaviourCloning, behaviour_cloning_step
 from sb3_hier.common.demo_buffers import DemoReplayBuffer, demo_rows, load_demonstrations
-from sb3_hier.common.demonstrations import Episode, collect_demonstrations, read_demonstrations, write_demonstrations
+from sb3_hier.common.demonstrations import (
+    Episode,
+    collect_demonstrations,
+    read_demonstrations,
+    recorded_env,
+    write_demonstrations,
+)
 from sb3_hier.common.goals import goal_transition, intrinsic_reward
 from sb3_hier.experiments.demos import DemoSettings
 from sb3_hier.experiments.resume import enlarged_replay_buffer
@@ -81,6 +87,17 @@ def test_file_round_trip_and_layout(panda_env, panda_episodes, tmp_path):
         assert np.array_equal(demo["obs/robot0_eef_pos"][:], panda_episodes[1].observations[:-1, eef])
         cube = panda_env.unwrapped.obs_indices("cube_pos")
         assert np.array_equal(demo["next_obs/cube_pos"][-1], panda_episodes[1].observations[-1, cube])
+
+
+def test_env_kwargs_that_json_cannot_hold_are_refused(maze_env, tmp_path):
+    episodes = maze_episodes(maze_env, n=1)
+    ok = write_demonstrations(tmp_path / "ok.hdf5", episodes, maze_env, "x", {"blocks": (("eef_pos", 0.2),), "n": None})
+    assert recorded_env(ok) == ("x", {"blocks": [["eef_pos", 0.2]], "n": None})
+    for bad in ({"scale": np.float32(0.5)}, {"blocks": [("eef_pos", object())]}, {"nested": {1: "a"}}):
+        key = next(iter(bad))
+        with pytest.raises(TypeError, match=rf"env_kwargs\['{key}'\]"):
+            write_demonstrations(tmp_path / "bad.hdf5", episodes, maze_env, "x", bad)
+    assert not (tmp_path / "bad.hdf5").exists()
 
 
 def test_expert_noise_changes_actions_and_stays_in_bounds(panda_env):

@@ -179,6 +179,7 @@ def write_demonstrations(
 
     if len(episodes) == 0:
         raise ValueError("write_demonstrations: no episodes to write")
+    _check_json_kwargs(env_kwargs or {})
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     u: Any = env.unwrapped
@@ -189,7 +190,7 @@ def write_demonstrations(
         with h5py.File(tmp, "w") as f:
             data = f.create_group("data")
             data.attrs["total"] = int(sum(len(e) for e in episodes))
-            data.attrs["env_args"] = json.dumps(env_args, default=str)
+            data.attrs["env_args"] = json.dumps(env_args)
             data.attrs["env_id"] = env_id
             for k, ep in enumerate(episodes):
                 g = data.create_group(f"demo_{k}")
@@ -214,6 +215,26 @@ def write_demonstrations(
         if os.path.exists(tmp):
             os.unlink(tmp)
     return path
+
+
+def _check_json_kwargs(env_kwargs: dict[str, Any]) -> None:
+    # The file is read back by ``recorded_env`` (``demos info`` without ``--env``), so a kwarg that JSON would turn
+    # into its string is refused here rather than recorded as something the env cannot be rebuilt from.
+    def plain(value: Any) -> bool:
+        if value is None or isinstance(value, (bool, int, float, str)):
+            return True
+        if isinstance(value, (list, tuple)):
+            return all(plain(v) for v in value)
+        if isinstance(value, dict):
+            return all(isinstance(k, str) and plain(v) for k, v in value.items())
+        return False
+
+    for key, value in env_kwargs.items():
+        if not plain(value):
+            raise TypeError(
+                f"env_kwargs[{key!r}] = {value!r} ({type(value).__name__}) cannot be recorded in a demonstrations file: "
+                "allowed are None, bool, int, float, str and lists / tuples / dicts of them"
+            )
 
 
 def recorded_env(path: str | Path) -> tuple[str, dict[str, Any]]:
