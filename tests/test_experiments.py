@@ -16,7 +16,7 @@ from sb3_hier.__main__ import main
 from sb3_hier.common.config import ManagerConfig
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.experiments import config as cfg
-from sb3_hier.experiments.common import mean_ci
+from sb3_hier.experiments.common import mean_ci, write_text_atomic
 from sb3_hier.experiments.package import load_packaged
 from sb3_hier.experiments.plot import learning_curves
 from sb3_hier.experiments.sweep import run_dir, sweep
@@ -183,6 +183,21 @@ def test_mean_ci():
 
 
 # ---- train → evaluate → robustness → plot → package → load ---------------------------------------------------------
+
+
+def test_write_text_atomic_keeps_the_old_file_when_the_write_fails(tmp_path, monkeypatch):
+    path = write_text_atomic(tmp_path / "robustness.json", '{"old": 1}')
+    assert path.read_text() == '{"old": 1}'
+
+    def killed(src, dst):  # the process dies between writing the temp file and the rename
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("os.replace", killed)
+    with pytest.raises(KeyboardInterrupt):
+        write_text_atomic(path, '{"new": 2}')
+    assert path.read_text() == '{"old": 1}' and [p.name for p in tmp_path.iterdir()] == ["robustness.json"]
+    monkeypatch.undo()
+    assert write_text_atomic(path, '{"new": 2}').read_text() == '{"new": 2}'
 
 
 def test_train_writes_the_run_folder(tmp_path, capsys):

@@ -92,3 +92,27 @@ def test_robustness_has_an_expert_row_for_joint_torque(tmp_path):
     expert_rows = {r["force"]: r for r in res["rows"] if r["algo"] == "expert"}
     assert expert_rows[0.0]["mean_return"] == pytest.approx(plain["mean_return"])
     assert expert_rows[15.0]["mean_return"] != pytest.approx(plain["mean_return"])
+
+
+def test_robustness_measures_the_expert_once_per_output_folder(tmp_path, monkeypatch):
+    import sb3_hier.experiments.robustness as rob
+
+    run = tmp_path / "jt"
+    train("sac", ENV, run, timesteps=20, hparams=["policy_kwargs=dict(net_arch=[16])", "learning_starts=10", "batch_size=8"],
+          env_kwargs={"controller": "JOINT_TORQUE", "horizon": 10}, eval_freq=0, eval_episodes=1)  # fmt: skip
+    asked: list[list[float]] = []
+    measure = rob.evaluate_expert_rows
+
+    def counted(env_id, env_kwargs, cells, *args, **kwargs):
+        asked.append([c.force for c in cells])
+        return measure(env_id, env_kwargs, cells, *args, **kwargs)
+
+    monkeypatch.setattr(rob, "evaluate_expert_rows", counted)
+    first = robustness([run], tmp_path / "rob", forces=[0, 15], episodes=1, expert=True)
+    again = robustness([run], tmp_path / "rob", forces=[0, 15, 20], episodes=1, expert=True)
+    assert [f for a in asked for f in a] == [0.0, 15.0, 20.0]  # the second call measures only the new column
+    experts = [{r["force"]: r["mean_return"] for r in res["rows"] if r["algo"] == "expert"} for res in (first, again)]
+    assert experts[1][0.0] == experts[0][0.0] and experts[1][15.0] == experts[0][15.0] and 20.0 in experts[1]
+    robustness([run], tmp_path / "other", forces=[0], episodes=1, expert=True)
+    robustness([run], tmp_path / "rob", forces=[0], episodes=2, expert=True)
+    assert asked[-2:] == [[0.0], [0.0]]  # another folder, or other episodes, measure again

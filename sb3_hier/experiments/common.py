@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -27,6 +29,26 @@ TB_DIR = "tb"
 def env_slug(env_id: str) -> str:
     """File-system name of an env id (``sb3_hier/PandaReach-v0`` -> ``sb3_hier-PandaReach-v0``, as rl-zoo3 names it)."""
     return env_id.replace("/", "-")
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temp file in the same folder and a rename, so that a process killed
+    mid-write (a session ending, a cluster pre-empting) leaves the old file or the new one, never half of one.
+
+    :param path: the file.
+    :param text: its new content.
+    :return: the path.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
 
 
 def read_run(run_dir: str | Path) -> dict[str, Any]:

@@ -6,11 +6,11 @@ each push body (the hand, the task's object, a named MuJoCo body), then each sen
 every observation entry) and friction scale range (``FrictionRandomization``), the last two at 0 N. Rows: each
 algorithm per action mode and, for hierarchical runs, manager setting (``replan``, or ``frozen``: the episode's
 first target s + g held, :class:`~sb3_hier.common.ablation.AblatedManager`); with ``expert=True`` also the scripted policy
-(:class:`~sb3_hier.envs.experts.ScriptedExpert`, not cached) on the env kwargs of each env's first run. Every cell
-uses the same seeded episodes. Per-run results are cached in the run folder (``robustness.json``; a force-only column
-on the hand with a re-planning manager keeps the key ``force=F|episodes=E|seed=S|deterministic=D``), so re-running
-only evaluates what is missing. Sweeps, half-success magnitudes, their files and the figures:
-:mod:`sb3_hier.experiments.robustness_curves`.
+(:class:`~sb3_hier.envs.experts.ScriptedExpert`) on the env kwargs of each env's first run. Every cell uses the same
+seeded episodes. Per-run results are cached in the run folder (``robustness.json``; a force-only column on the hand
+with a re-planning manager keeps the key ``force=F|episodes=E|seed=S|deterministic=D``), the expert's in the output
+folder (``robustness_expert.json``), so re-running only evaluates what is missing. Sweeps, half-success
+magnitudes, their files and the figures: :mod:`sb3_hier.experiments.robustness_curves`.
 
 Outputs: ``robustness_runs.csv`` (:data:`RUN_COLUMNS`), ``robustness.csv`` (:data:`AGG_COLUMNS`),
 ``robustness_summary_runs.csv``, ``robustness_summary.csv``, ``robustness_<dimension>.png`` and ``robustness.md``.
@@ -27,7 +27,7 @@ from typing import Any
 
 from sb3_hier.common.evaluation import evaluate_success
 from sb3_hier.experiments import config as cfg
-from sb3_hier.experiments.common import find_runs, make_env, mean_ci, read_run
+from sb3_hier.experiments.common import find_runs, make_env, mean_ci, read_run, write_text_atomic
 from sb3_hier.experiments.evaluate import evaluate, load_model, run_info, write_rows
 from sb3_hier.experiments.perturbations import (
     HAND,
@@ -51,6 +51,8 @@ from sb3_hier.experiments.robustness_curves import (
 )
 
 CACHE_FILE = "robustness.json"
+#: the scripted expert's cells, in the output folder
+EXPERT_CACHE_FILE = "robustness_expert.json"
 #: entry of ``robustness.json`` naming the model its cells were measured on
 MODEL_KEY = "model"
 #: new columns are appended, so that readers of the older files keep working
@@ -142,7 +144,7 @@ class _Evaluator:
             if missing:
                 self._measure(run_dir, missing, cache)
             if self.use_cache and (missing or run_dir in self.stale):
-                (run_dir / CACHE_FILE).write_text(json.dumps(cache, indent=2))
+                write_text_atomic(run_dir / CACHE_FILE, json.dumps(cache, indent=2))
                 self.stale.discard(run_dir)
             for (c, (mode, manager)), k in keys.items():
                 r = cache[k]
@@ -236,6 +238,28 @@ def evaluate_expert_rows(
         if verbose:
             print(f"{EXPERT:>6} {'':>6} {c.label:>16}: success {res['success_rate']:.2f}", flush=True)
     return rows, None
+
+
+class _ExpertCache:
+    """The scripted expert's cells, kept in the output folder (:data:`EXPERT_CACHE_FILE`, it has no run folder) under
+    the env id, its kwargs and the cell's key, so that re-running a sweep measures only what is missing there too.
+    Delete the file to measure the expert again (e.g. after changing :mod:`sb3_hier.envs.experts`)."""
+
+    def __init__(self, path: Path, episodes: int, seed: int) -> None:
+        self.path, self.episodes, self.seed = path, episodes, seed
+        self.cells: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
+
+    def _key(self, env_id: str, env_kwargs: dict[str, Any] | None, cell: Perturbation) -> str:
+        kwargs = json.dumps(env_kwargs or {}, sort_keys=True, default=str)
+        return f"env={env_id}|kwargs={kwargs}|{cell.key(self.episodes, self.seed, True)}"
+
+    def get(self, env_id: str, env_kwargs: dict[str, Any] | None, cell: Perturbation) -> dict[str, Any] | None:
+        return self.cells.get(self._key(env_id, env_kwargs, cell))
+
+    def put(self, env_id: str, env_kwargs: dict[str, Any] | None, cell: Perturbation, row: dict[str, Any]) -> None:
+        self.cells[self._key(env_id, env_kwargs, cell)] = row
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(self.path, json.dumps(self.cells, indent=2))
 
 
 def _row_setting(row: Mapping[str, Any]) -> Setting:
@@ -419,18 +443,23 @@ def robustness(
     rows = evaluator.rows(run_dirs, cells, settings)
     notes: list[str] = list(env_notes) if expert else []
     expert_rows: dict[str, Any] = {}  # env id -> {cell: row}, or the reason there is no expert row
+    expert_cache = _ExpertCache(out / EXPERT_CACHE_FILE, episodes, seed)
 
     def expert_cells(env_id: str, wanted: Sequence[Perturbation]) -> list[dict[str, Any]]:
         memo = expert_rows.setdefault(env_id, {})
         if not expert or isinstance(memo, str):
             return []
-        new, reason = evaluate_expert_rows(env_id, envs[env_id][0], [c for c in wanted if c not in memo], episodes, seed,
+        env_kw = envs[env_id][0]
+        memo.update((c, r) for c in wanted if c not in memo and (r := expert_cache.get(env_id, env_kw, c)) is not None)
+        new, reason = evaluate_expert_rows(env_id, env_kw, [c for c in wanted if c not in memo], episodes, seed,
                                            verbose=verbose)  # fmt: skip
         if reason is not None:
             expert_rows[env_id] = reason
             notes.append(reason)
             return []
-        memo.update((Perturbation.from_row(r), r) for r in new)
+        for r in new:
+            memo[Perturbation.from_row(r)] = r
+            expert_cache.put(env_id, env_kw, Perturbation.from_row(r), r)
         return [memo[c] for c in wanted]
 
     for env_id in envs:
@@ -463,6 +492,6 @@ def _write(rows: list[dict[str, Any]], out: Path, notes: list[str], stops: list[
     return {"rows": rows, "aggregate": agg, **curves, "stops": stops, "markdown": md, "notes": notes, "files": files}
 
 
-__all__ = ["AGG_COLUMNS", "CACHE_FILE", "HAND", "RUN_COLUMNS", "Perturbation", "aggregate", "check_managers",
-           "check_modes", "columns", "evaluate_expert_rows", "evaluate_runs", "markdown_table", "parse_friction",
-           "robustness"]  # fmt: skip
+__all__ = ["AGG_COLUMNS", "CACHE_FILE", "EXPERT_CACHE_FILE", "HAND", "RUN_COLUMNS", "Perturbation", "aggregate",
+           "check_managers", "check_modes", "columns", "evaluate_expert_rows", "evaluate_runs", "markdown_table",
+           "parse_friction", "robustness"]  # fmt: skip

@@ -42,6 +42,7 @@ from sb3_hier.experiments.common import (
     git_commit,
     git_dirty,
     make_env,
+    write_text_atomic,
 )
 from sb3_hier.experiments.demos import DemoSettings, add_to_model
 from sb3_hier.experiments.resume import enlarged_replay_buffer
@@ -92,9 +93,7 @@ def _write_evaluations(path: Path, rows: list[dict[str, float]]) -> None:
     columns = [*EVAL_COLUMNS, *extra]
     body = "".join(",".join(repr(float(r.get(c, float("nan")))) for c in columns) + "\n" for r in rows)
     text = ",".join(columns) + "\n" + body
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    write_text_atomic(path, text)
     npz = {
         "timesteps": np.array([int(r["timesteps"]) for r in rows]),
         "results": np.array([[r["mean_return"]] for r in rows]),
@@ -217,7 +216,7 @@ def save_checkpoint(model: BaseAlgorithm, out: Path) -> None:
     model.save_replay_buffer(ckpt / "replay_buffer.tmp.pkl")  # type: ignore[attr-defined]
     os.replace(ckpt / "model.tmp.zip", ckpt / MODEL_FILE)
     os.replace(ckpt / "replay_buffer.tmp.pkl", ckpt / "replay_buffer.pkl")
-    (ckpt / "state.json").write_text(json.dumps({"num_timesteps": int(model.num_timesteps)}))
+    write_text_atomic(ckpt / "state.json", json.dumps({"num_timesteps": int(model.num_timesteps)}))
 
 
 #: settings a resumed run may change, as (level dict or None, key): the buffers grow to the new budget
@@ -502,7 +501,7 @@ def train(
         meta["demonstrations"] = previous["demonstrations"]  # loaded at the start; the checkpointed buffers hold them
     if resuming and "worker_from" in previous:
         meta["worker_from"] = previous["worker_from"]  # copied at the start; the checkpoint holds the worker since
-    (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
+    write_text_atomic(out / RUN_FILE, json.dumps(meta, indent=2))
 
     tb = str(out / TB_DIR)
     if resuming:
@@ -520,10 +519,10 @@ def train(
             except (ValueError, FileNotFoundError) as e:
                 raise cfg.ConfigError(str(e)) from e
             meta["worker_from"] = {"source": str(run["worker_from"]), "ent_coef_copied": copied_ent_coef}
-            (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
+            write_text_atomic(out / RUN_FILE, json.dumps(meta, indent=2))
         if demo_settings is not None:
             meta["demonstrations"] = add_to_model(model, demo_settings, out, env, run["env_kwargs"])
-            (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
+            write_text_atomic(out / RUN_FILE, json.dumps(meta, indent=2))
     remaining = total - int(model.num_timesteps)
 
     def eval_env() -> gym.Env:
@@ -557,5 +556,5 @@ def train(
         wall_seconds=round(time.perf_counter() - start, 1),
         final_eval=evaluator.rows[-1],
     )
-    (out / RUN_FILE).write_text(json.dumps(meta, indent=2))
+    write_text_atomic(out / RUN_FILE, json.dumps(meta, indent=2))
     return TrainResult(model, out, evaluator.rows)
