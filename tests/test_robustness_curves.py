@@ -219,6 +219,23 @@ def test_plot_robustness_reads_an_old_csv_and_draws_every_dimension(tmp_path):
         plot_robustness(old, tmp_path / "none.png", ["noise"])
 
 
+def test_friction_half_success_follows_the_reduction_only():
+    def row(friction, success):
+        low, high = (float(x) for x in friction.split("-"))
+        dim = "none" if friction == "1-1" else "friction"
+        return {"env": "e", "algo": "sac", "seed": 0, "run": "r0", "dimension": dim, "friction": friction,
+                "magnitude": max(1 - low, high - 1, 0.0), "success_rate": success}  # fmt: skip
+
+    # x 2 (deviation 1.0) fails, the reductions hold above half down to x 0.02 (deviation 0.98)
+    rows = [row("1-1", 1.0), row("0.5-0.5", 0.9), row("0.1-0.1", 0.8), row("0.02-0.02", 0.6), row("2-2", 0.3),
+            row("0.5-1.5", 0.1)]  # fmt: skip
+    (half,) = half_success_runs(rows)
+    assert (half["half_magnitude"], half["status"], half["unit"]) == (pytest.approx(0.98), "censored", "1 - scale")
+    rows[3] = row("0.02-0.02", 0.3)  # now x 0.02 halves it: between 0.9 (0.8) and 0.98 (0.3)
+    assert half_success_runs(rows)[0]["half_magnitude"] == pytest.approx(0.9 + 0.08 * 0.3 / 0.5)
+    assert half_success_runs([row("1-1", 1.0), row("2-2", 0.1)]) == []  # only raised: nothing to report
+
+
 def test_plot_robustness_puts_friction_on_its_scale_and_a_range_over_its_span(tmp_path):
     from sb3_hier.experiments.plot import _robustness_curves
 

@@ -11,7 +11,8 @@ dimension          perturbation                                            magni
 ``force-<body>``   ``ForceDisturbance`` on another MuJoCo body             force, N
 ``noise``          ``SensorNoise`` on every observation entry              std
 ``friction``       ``FrictionRandomization(scale_range=(low, high))``      ``max(1 - low, high - 1)``: the largest
-                                                                           deviation of the scale from nominal
+                                                                           deviation of the scale from nominal (for
+                                                                           the half-success: ``1 - low``, below)
 ``none``           nothing (the 0 N column)                                0: the first point of every dimension
 =================  ======================================================  =======================================
 
@@ -23,7 +24,9 @@ action mode, manager; the expert excluded) has a mean success over its runs belo
 :func:`summarize`): the magnitude at which success first falls to half its unperturbed value, linearly interpolated
 between the two measured points around the crossing. A run that stays above half up to its largest measured
 magnitude is *censored*: its value is that magnitude, a lower bound. A run without success unperturbed has none
-(``undefined``).
+(``undefined``). Friction's half-success is the reduction ``1 - low`` at which success halves, from the columns that
+only lower friction (``high <= 1``): a scale below nominal and one above it change different things (slip, stick), so
+one number along both would put × 0.02 beside × 2. Columns that raise friction stay in the tables and the figure.
 
 ``robustness_summary_runs.csv`` (:data:`HALF_RUN_COLUMNS`), one row per run, action mode, manager and dimension:
 
@@ -78,10 +81,10 @@ REACHED, CENSORED, UNDEFINED = "reached", "censored", "undefined"
 
 
 def dimension_unit(dimension: str) -> str:
-    """The unit of a dimension's magnitude: ``N``, ``std`` or ``scale deviation``."""
+    """The unit of a dimension's half-success magnitude: ``N``, ``std`` or ``1 - scale`` (friction's reduction)."""
     if dimension.startswith("force-"):
         return "N"
-    return {"noise": "std", "friction": "scale deviation"}.get(dimension, "")
+    return {"noise": "std", "friction": "1 - scale"}.get(dimension, "")
 
 
 def dimension_label(dimension: str) -> str:
@@ -89,7 +92,7 @@ def dimension_label(dimension: str) -> str:
     if dimension.startswith("force-"):
         body = dimension.removeprefix("force-")
         return f"force on the {body} (N)" if body in ("hand", "object") else f"force on body {body} (N)"
-    return {"noise": "sensor-noise std", "friction": "friction: max |scale − 1|"}.get(dimension, dimension)
+    return {"noise": "sensor-noise std", "friction": "friction reduction, 1 − scale"}.get(dimension, dimension)
 
 
 def setting_label(algo: str, mode: str = ACTION_MODES[0], manager: str = MANAGER_SETTINGS[0]) -> str:
@@ -338,6 +341,13 @@ def half_success(points: Sequence[tuple[float, float]], baseline: float) -> tupl
     return max((float(m) for m, _ in points), default=0.0), CENSORED
 
 
+def _lowers_friction(row: Mapping[str, Any]) -> bool:
+    from sb3_hier.experiments.perturbations import Perturbation
+
+    friction = Perturbation.from_row(row).friction
+    return friction is not None and friction[1] <= 1.0
+
+
 def half_success_runs(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Per run, action mode, manager and swept dimension: the half-success magnitude (:data:`HALF_RUN_COLUMNS`).
 
@@ -354,7 +364,10 @@ def half_success_runs(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]
             continue
         dimensions = sorted({str(r["dimension"]) for r in rs} - {NONE, COMBINED})
         for dim in dimensions:
-            points = [(float(r["magnitude"]), float(r["success_rate"])) for r in rs if r["dimension"] == dim]
+            points = [(float(r["magnitude"]), float(r["success_rate"])) for r in rs if r["dimension"] == dim
+                      and (dim != "friction" or _lowers_friction(r))]  # fmt: skip
+            if not points:  # friction only raised: no reduction to halve success along
+                continue
             value, status = half_success(points, baseline)
             out.append({"env": env, "algo": algo, "seed": seed, "run": run, "mode": mode, "manager": manager,
                         "dimension": dim, "unit": dimension_unit(dim), "unperturbed_success": baseline,
