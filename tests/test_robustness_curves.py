@@ -165,7 +165,8 @@ def test_sweep_stops_where_the_best_algorithm_falls_below(fake_runs, tmp_path):
 
     # the files: the old columns first and unchanged, the new ones after; a figure per dimension, linked in the md
     header = list(_csv(tmp_path / "out" / "robustness_runs.csv")[0])
-    assert header == OLD_RUN_COLUMNS + ["body", "mode", "manager", "dimension", "magnitude", "final_success_rate"]
+    assert header == OLD_RUN_COLUMNS + ["body", "mode", "manager", "dimension", "magnitude", "final_success_rate",
+                                        "directions"]  # fmt: skip
     for r in _csv(tmp_path / "out" / "robustness_runs.csv"):
         assert float(r["final_success_rate"]) == pytest.approx(float(r["success_rate"]) / 2)
     for a in _csv(tmp_path / "out" / "robustness.csv"):
@@ -187,6 +188,43 @@ def test_sweep_stops_where_the_best_algorithm_falls_below(fake_runs, tmp_path):
     assert sorted({n for _, n, _ in calls}) == [0.25, 0.5] and "swept 0–0.5 std (no --until-below)" in res["markdown"]
 
 
+def test_horizontal_pushes_are_their_own_columns_sweep_and_cache_keys(fake_runs, tmp_path, monkeypatch):
+    root, _ = fake_runs
+    seen = []
+
+    def fake_evaluate(run_dir, episodes, forces, noise, friction, seed, deterministic, env_kwargs, model, force_kwargs,
+                      manager):  # fmt: skip
+        seen.append(force_kwargs)
+        harm = 40.0 if (force_kwargs or {}).get("directions") == "horizontal" else 10.0  # in-plane pushes hurt less
+        return [{"force": f, "noise": noise, "friction": "", "deterministic": deterministic, "episodes": episodes,
+                 "success_rate": max(0, 1 - f / harm), "final_success_rate": 0.0, "mean_return": 1 - f / harm,
+                 "mean_length": 10.0} for f in forces]  # fmt: skip
+
+    monkeypatch.setattr(rob, "evaluate", fake_evaluate)
+    out = tmp_path / "out"
+    res = rob.robustness([root], out, force_step=5, max_force=10, push_directions=["any", "horizontal"], episodes=2)
+    assert {None if k is None else tuple(k.items()) for k in seen} == {None, (("directions", "horizontal"),)}
+    labels = {r["perturbation"]: r for r in res["rows"] if r["algo"] == "sac" and r["seed"] == 0}
+    assert list(labels) == ["0 N", "5 N", "10 N", "5 N (horizontal)", "10 N (horizontal)"]
+    assert labels["10 N (horizontal)"]["dimension"] == "force-hand|horizontal" and labels["10 N"]["dimension"] == "force-hand"
+    assert labels["10 N (horizontal)"]["success_rate"] == pytest.approx(0.75) and labels["10 N"]["success_rate"] == 0.0
+    keys = set(json.loads((root / "sac_0" / "robustness.json").read_text()))
+    assert {"force=10.0|episodes=2|seed=10000|deterministic=True|directions=horizontal",
+            "force=10.0|episodes=2|seed=10000|deterministic=True"} <= keys  # fmt: skip
+    summary = {(s["algo"], s["dimension"]): s for s in _csv(out / "robustness_summary.csv")}
+    assert float(summary[("sac", "force-hand")]["half_mean"]) == pytest.approx(5.0)  # 0.5 at 5 N: half reached
+    assert summary[("sac", "force-hand|horizontal")]["lower_bound"] == "True"  # 0.75 at 10 N: censored
+    assert {r["directions"] for r in _csv(out / "robustness_runs.csv") if r["dimension"] == "force-hand|horizontal"} == {
+        "horizontal"
+    }
+    assert "horizontal force on the hand (N)" in res["markdown"] and "F N (horizontal)" in res["markdown"]
+    assert (out / "robustness_force-hand_horizontal.png").stat().st_size > 5_000
+    # a second call measures nothing: every horizontal cell comes from the runs' robustness.json
+    seen.clear()
+    rob.robustness([root], tmp_path / "again", force_step=5, max_force=10, push_directions=["horizontal"], episodes=2)
+    assert seen == []
+
+
 def test_cli_argument_errors_name_the_argument(fake_runs, tmp_path, capsys):
     root, calls = fake_runs
     for extra, message in [
@@ -201,6 +239,7 @@ def test_cli_argument_errors_name_the_argument(fake_runs, tmp_path, capsys):
         (["--force-step", "5", "--max-force", "2"], "--max-force 2: must be >= --force-step 5"),
         (["--force-step", "5"], "--force-step needs --max-force"),
         (["--push-body", "a|b"], "--push-body 'a|b': expected hand, object or a MuJoCo body name"),
+        (["--push-directions", "up"], "--push-directions 'up': expected any and/or horizontal"),
         (["--push-body", "object"], "--push-body 'object': sb3_hier/PointMass-v0: PointMassEnv exposes no `sim`"),
     ]:  # fmt: skip
         with pytest.raises(SystemExit) as e:

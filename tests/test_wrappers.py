@@ -125,6 +125,43 @@ def test_force_bad_arguments(lift_env: PandaEnv) -> None:
         ForceDisturbance(lift_env, 5.0, duration=0)
     with pytest.raises(ValueError, match="body='nose'"):
         ForceDisturbance(lift_env, 5.0, body="nose")
+    with pytest.raises(ValueError, match="directions='up': expected one of 'any', 'horizontal'"):
+        ForceDisturbance(lift_env, 5.0, directions="up")
+
+
+def test_horizontal_pushes_slide_the_cube_without_lifting_it() -> None:
+    # Lift's cube weighs 0.69 N: a 1.5 N push drawn on the sphere lifts it by itself (a "success" nobody earned),
+    # one drawn in the x-y plane slides it along the table.
+    env = PandaEnv("Lift", horizon=50)
+    try:
+        cube = env.sim.model.body_name2id(env.object_body)
+
+        def heights_and_slide(directions: str | None) -> tuple[float, float, np.ndarray]:
+            wrapped = (
+                env
+                if directions is None
+                else ForceDisturbance(env, 1.5, probability=1.0, duration=5, body="object", directions=directions)
+            )
+            wrapped.reset(seed=0)
+            start = np.array(env.sim.data.xpos[cube])
+            heights, forces = [], []
+            for _ in range(10):
+                forces.append(wrapped.step(ZERO_TORQUE)[4].get("applied_force", np.zeros(3)))
+                heights.append(float(env.sim.data.xpos[cube][2]))
+            slide = float(np.linalg.norm(env.sim.data.xpos[cube][:2] - start[:2]))
+            return max(heights), slide, np.array(forces)
+
+        rest, still, _ = heights_and_slide(None)
+        flat, slid, forces = heights_and_slide("horizontal")
+        np.testing.assert_array_equal(forces[:, 2], 0.0)
+        np.testing.assert_allclose(np.linalg.norm(forces, axis=1), 1.5)
+        assert len({tuple(np.round(f, 6)) for f in forces}) == 2  # a new direction per push, in the plane
+        assert still < 1e-3 and slid > 0.05  # pushed along the table ...
+        assert flat < rest + 0.02  # ... and never off it (tipping over an edge raises its centre by ~1 cm)
+        lifted, _, _ = heights_and_slide("any")
+        assert lifted > rest + 0.05
+    finally:
+        env.close()
 
 
 # -- SensorNoise ---------------------------------------------------------------------------------------------------

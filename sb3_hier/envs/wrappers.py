@@ -22,7 +22,14 @@ import numpy as np
 
 from sb3_hier.envs.panda import HAND_BODY
 
-__all__ = ["ForceDisturbance", "SensorNoise", "FrictionRandomization", "PUSH_BODY_ALIASES", "resolve_push_body"]
+__all__ = [
+    "ForceDisturbance",
+    "SensorNoise",
+    "FrictionRandomization",
+    "PUSH_BODY_ALIASES",
+    "PUSH_DIRECTIONS",
+    "resolve_push_body",
+]
 
 #: the names ``ForceDisturbance(body=...)`` takes besides a MuJoCo body name: the Panda hand and the task's object
 PUSH_BODY_ALIASES: tuple[str, ...] = ("hand", "object")
@@ -80,6 +87,12 @@ def resolve_push_body(env: gym.Env, body: str, argument: str = "body") -> str:
     return body
 
 
+#: the direction sets ``ForceDisturbance(directions=...)`` draws from: ``"any"`` (uniform on the sphere) or
+#: ``"horizontal"`` (uniform on the circle in the world's x-y plane: a push that slides an object on the table
+#: instead of lifting it or pressing it down)
+PUSH_DIRECTIONS = ("any", "horizontal")
+
+
 def _check_probability(name: str, value: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= float(value) <= 1.0:
         raise ValueError(f"{name}={value!r}: must be a probability in [0, 1]")
@@ -99,7 +112,8 @@ class ForceDisturbance(gym.Wrapper):
     Pushes are applied through ``sim.data.xfrc_applied`` (world frame, at the body's centre of mass), which MuJoCo
     keeps through all physics substeps of a control step. At each step with no push active and the cool-down over,
     a push starts with probability ``probability``; it lasts ``duration`` control steps with one direction drawn
-    uniformly on the sphere, then the force is cleared and the next push can start ``interval`` steps later.
+    uniformly on the sphere (``directions="horizontal"``: on the circle in the world's x-y plane), then the force is
+    cleared and the next push can start ``interval`` steps later.
     ``probability=1, interval=k`` gives periodic pushes. ``info["applied_force"]`` is the force (N, world xyz) that
     acted during the step just taken, zeros when none.
 
@@ -110,6 +124,9 @@ class ForceDisturbance(gym.Wrapper):
     :param interval: minimum steps between the end of one push and the start of the next.
     :param body: MuJoCo body to push, or ``"hand"`` / ``"object"`` (the task's manipulated object: the cube of Lift
         and PickPlace, cube A of Stack), see :func:`resolve_push_body`.
+    :param directions: ``"any"`` (uniform on the sphere) or ``"horizontal"`` (uniform in the world's x-y plane). An
+        upward push of a newton lifts a light object by itself (Lift's 0.07 kg cube weighs 0.69 N); a horizontal
+        one slides it on the table, so the task stays the task.
     :param seed: seed of the wrapper's generator until the next ``reset(seed=...)``.
     """
 
@@ -122,6 +139,7 @@ class ForceDisturbance(gym.Wrapper):
         interval: int = 0,
         body: str = HAND_BODY,
         seed: int | None = None,
+        directions: str = PUSH_DIRECTIONS[0],
     ) -> None:
         super().__init__(env)
         if isinstance(magnitude, bool) or not isinstance(magnitude, (int, float)) or not np.isfinite(magnitude):
@@ -132,6 +150,9 @@ class ForceDisturbance(gym.Wrapper):
         self.probability = _check_probability("probability", probability)
         self.duration = _check_int("duration", duration, 1)
         self.interval = _check_int("interval", interval, 0)
+        if directions not in PUSH_DIRECTIONS:
+            raise ValueError(f"directions={directions!r}: expected one of {', '.join(map(repr, PUSH_DIRECTIONS))}")
+        self.directions = directions
         self.body = resolve_push_body(env, body)  # "hand" / "object" become the MuJoCo body names
         self._rng = _rng(seed, _FORCE_KEY)
         self._sim: Any = None
@@ -176,6 +197,8 @@ class ForceDisturbance(gym.Wrapper):
                 self._cooldown -= 1
             elif self._rng.random() < self.probability:
                 direction = self._rng.standard_normal(3)
+                if self.directions == "horizontal":
+                    direction[2] = 0.0  # an isotropic Gaussian in x-y: uniform on the circle once normalised
                 self._force = self.magnitude * direction / np.linalg.norm(direction)
                 self._remaining = self.duration
         applied = self._force.copy() if self._remaining > 0 else np.zeros(3)

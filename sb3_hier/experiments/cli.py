@@ -171,6 +171,7 @@ def cmd_robustness(args: argparse.Namespace) -> int:
     res = robustness(args.runs, args.out, args.force, args.episodes, args.seed, not args.stochastic,
                      _kv(args.env_kwarg, "--env-kwarg"), verbose=True, noises=args.noise, frictions=args.friction,
                      expert=args.expert, push_bodies=args.push_body, modes=args.modes, managers=args.manager,
+                     push_directions=args.push_directions,
                      until_below=args.until_below, force_step=args.force_step, max_force=args.max_force,
                      noise_step=args.noise_step, max_noise=args.max_noise)  # fmt: skip
     print(res["markdown"])
@@ -320,6 +321,10 @@ def add_commands(sub: Any) -> None:
     r.add_argument("--push-body", nargs="+", default=["hand"], metavar="BODY",
                    help="what the forces push: hand (default), object (Lift/PickPlace: the cube, Stack: cube A) or a "
                    "MuJoCo body name; several give a force column (and sweep) each")  # fmt: skip
+    r.add_argument("--push-directions", nargs="+", default=["any"], metavar="SET",
+                   help="the pushes' directions: any (default, uniform on the sphere) and/or horizontal (in the world's "
+                   "x-y plane: slides the object instead of lifting it); each gives a force column (and sweep) per "
+                   "body")  # fmt: skip
     r.add_argument("--modes", nargs="+", default=None, metavar="MODE",
                    help="action modes, deterministic and/or stochastic (default: deterministic); ddpg runs are "
                    "evaluated deterministically, their policy does not sample")  # fmt: skip

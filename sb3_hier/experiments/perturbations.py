@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from sb3_hier.envs.panda import HAND_BODY
-from sb3_hier.experiments.robustness_curves import ACTION_MODES, COMBINED, MANAGER_SETTINGS, NONE
+from sb3_hier.envs.wrappers import PUSH_DIRECTIONS
+from sb3_hier.experiments.robustness_curves import ACTION_MODES, COMBINED, MANAGER_SETTINGS, NONE, force_dimension
 
 #: the default push body (the Panda hand); ``"object"`` is the task's manipulated object
 HAND = "hand"
@@ -42,6 +43,13 @@ def check_body(body: Any) -> str:
     return HAND if body == HAND_BODY else body
 
 
+def check_directions(directions: Any) -> str:
+    if directions not in PUSH_DIRECTIONS:
+        raise ValueError(f"--push-directions {directions!r}: expected {' and/or '.join(PUSH_DIRECTIONS)} (any: uniform on "
+                         "the sphere; horizontal: in the world's x-y plane)")  # fmt: skip
+    return str(directions)
+
+
 @dataclass(frozen=True)
 class Perturbation:
     """One column of Table 2: the perturbation wrappers an evaluation runs under.
@@ -51,12 +59,15 @@ class Perturbation:
     :param friction: ``FrictionRandomization`` scale range ``(low, high)``, or None.
     :param body: what the force pushes: ``"hand"``, ``"object"`` (the task's manipulated object) or a MuJoCo body
         name; at 0 N it is ``"hand"`` whatever is given, since nothing is pushed (one unperturbed column for all).
+    :param directions: the push directions, ``"any"`` (uniform on the sphere) or ``"horizontal"`` (in the world's
+        x-y plane); ``"any"`` at 0 N.
     """
 
     force: float = 0.0
     noise: float = 0.0
     friction: tuple[float, float] | None = None
     body: str = HAND
+    directions: str = PUSH_DIRECTIONS[0]
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.force) and self.force >= 0):
@@ -66,6 +77,7 @@ class Perturbation:
         object.__setattr__(self, "force", float(self.force))
         object.__setattr__(self, "noise", float(self.noise))
         object.__setattr__(self, "body", check_body(self.body) if self.force > 0 else HAND)
+        object.__setattr__(self, "directions", check_directions(self.directions) if self.force > 0 else PUSH_DIRECTIONS[0])
         if self.friction is not None:
             object.__setattr__(self, "friction", parse_friction(self.friction))
 
@@ -76,11 +88,12 @@ class Perturbation:
 
     @property
     def label(self) -> str:
-        """The column header: ``"5 N"``, ``"5 N (object)"``, ``"noise 0.01"``, ``"friction 0.5-1.5"`` (joined by
-        ``+`` when combined)."""
+        """The column header: ``"5 N"``, ``"5 N (object)"``, ``"5 N (object, horizontal)"``, ``"noise 0.01"``,
+        ``"friction 0.5-1.5"`` (joined by ``+`` when combined)."""
         parts = [f"{self.force:g} N"] if self.force or (not self.noise and self.friction is None) else []
-        if self.body != HAND:
-            parts[0] += f" ({self.body})"
+        where = [self.body] * (self.body != HAND) + [self.directions] * (self.directions != PUSH_DIRECTIONS[0])
+        if where:
+            parts[0] += f" ({', '.join(where)})"
         if self.noise:
             parts.append(f"noise {self.noise:g}")
         if self.friction is not None:
@@ -88,19 +101,22 @@ class Perturbation:
         return " + ".join(parts)
 
     @property
-    def order(self) -> tuple[bool, bool, bool, str, float, float, tuple[float, float]]:
-        """Sort key of the columns: the forces on the hand, on the other bodies, then noise levels, friction ranges."""
+    def order(self) -> tuple[bool, bool, bool, str, int, float, float, tuple[float, float]]:
+        """Sort key of the columns: the forces on the hand, on the other bodies (pushes in any direction before
+        horizontal ones), then noise levels, friction ranges."""
         extra = self.noise > 0 or self.friction is not None
         friction = self.friction or (0.0, 0.0)
-        return extra, self.friction is not None, self.body != HAND, self.body, self.force, self.noise, friction
+        directions = PUSH_DIRECTIONS.index(self.directions)
+        return extra, self.friction is not None, self.body != HAND, self.body, directions, self.force, self.noise, friction
 
     @property
     def dimension(self) -> str:
-        """The sweep it lies on: ``force-<body>``, ``noise``, ``friction``, ``none`` (unperturbed) or ``combined``."""
+        """The sweep it lies on: ``force-<body>`` (``force-<body>|horizontal``), ``noise``, ``friction``, ``none``
+        (unperturbed) or ``combined``."""
         on = [self.force > 0, self.noise > 0, self.friction is not None]
         if sum(on) > 1:
             return COMBINED
-        return f"force-{self.body}" if on[0] else "noise" if on[1] else "friction" if on[2] else NONE
+        return force_dimension(self.body, self.directions) if on[0] else "noise" if on[1] else "friction" if on[2] else NONE
 
     @property
     def magnitude(self) -> float:
@@ -127,20 +143,33 @@ class Perturbation:
             key += f"|friction={self.friction_text}"
         if self.body != HAND:
             key += f"|body={self.body}"
+        if self.directions != PUSH_DIRECTIONS[0]:
+            key += f"|directions={self.directions}"
         if manager != MANAGER_SETTINGS[0]:
             key += f"|manager={manager}"
         return key
 
     def fields(self) -> dict[str, Any]:
-        """The ``perturbation``, ``force``, ``noise``, ``friction``, ``body``, ``dimension`` and ``magnitude`` entries
-        of a CSV row."""
+        """The ``perturbation``, ``force``, ``noise``, ``friction``, ``body``, ``dimension``, ``magnitude`` and
+        ``directions`` entries of a CSV row."""
         return {"perturbation": self.label, "force": self.force, "noise": self.noise, "friction": self.friction_text,
-                "body": self.body, "dimension": self.dimension, "magnitude": self.magnitude}  # fmt: skip
+                "body": self.body, "dimension": self.dimension, "magnitude": self.magnitude,
+                "directions": self.directions}  # fmt: skip
+
+    def force_kwargs(self) -> dict[str, Any] | None:
+        """The ``ForceDisturbance`` kwargs besides the magnitude (None: the defaults, a push on the hand in any
+        direction)."""
+        kwargs: dict[str, Any] = {}
+        if self.body != HAND:
+            kwargs["body"] = self.body
+        if self.directions != PUSH_DIRECTIONS[0]:
+            kwargs["directions"] = self.directions
+        return kwargs or None
 
     @classmethod
     def from_row(cls, row: Mapping[str, Any]) -> Perturbation:
-        """The column of a result row (rows of older CSVs without ``noise``/``friction``/``body`` are force-only, on
-        the hand).
+        """The column of a result row (rows of older CSVs without ``noise``/``friction``/``body``/``directions`` are
+        force-only, on the hand, in any direction).
 
         :param row: a row of ``robustness_runs.csv`` / ``robustness.csv`` or of :func:`evaluate_runs`.
         """
@@ -151,6 +180,7 @@ class Perturbation:
             float(noise) if noise not in (None, "") else 0.0,
             None if friction in (None, "") else parse_friction(friction),
             str(row.get("body") or HAND),
+            str(row.get("directions") or PUSH_DIRECTIONS[0]),
         )
 
 
@@ -185,20 +215,24 @@ def columns(
     noises: Iterable[float] = (),
     frictions: Iterable[str | Sequence[float]] = (),
     push_bodies: Iterable[str] = (HAND,),
+    push_directions: Iterable[str] = PUSH_DIRECTIONS[:1],
 ) -> list[Perturbation]:
-    """The table's columns: each force level on each push body, then each noise std and each friction range at 0 N
-    (duplicates dropped: 0 N is one column for every body).
+    """The table's columns: each force level on each push body in each direction set, then each noise std and each
+    friction range at 0 N (duplicates dropped: 0 N is one column for every body).
 
     :param forces: ForceDisturbance magnitudes (N).
     :param noises: SensorNoise stds (``0`` is the unperturbed column).
     :param frictions: friction scale ranges, ``"LOW-HIGH"`` or ``(low, high)``.
     :param push_bodies: what the forces push: ``"hand"``, ``"object"`` or MuJoCo body names.
-    :raises ValueError: on a negative force or std, a malformed friction range or body name.
+    :param push_directions: ``"any"`` and/or ``"horizontal"``.
+    :raises ValueError: on a negative force or std, a malformed friction range, body name or direction set.
     """
-    cells = [Perturbation(force=f, body=b) for f in forces for b in push_bodies]
+    directions = list(push_directions)
+    cells = [Perturbation(force=f, body=b, directions=d) for f in forces for b in push_bodies for d in directions]
     cells += [Perturbation(noise=s) for s in noises]
     cells += [Perturbation(friction=parse_friction(r)) for r in frictions]
     return list(dict.fromkeys(cells))
 
 
-__all__ = ["HAND", "Perturbation", "check_body", "check_managers", "check_modes", "columns", "parse_friction"]
+__all__ = ["HAND", "Perturbation", "check_body", "check_directions", "check_managers", "check_modes", "columns",
+           "parse_friction"]  # fmt: skip

@@ -2,15 +2,16 @@
 and robustness curves to the breaking point (docs/experiments.md).
 
 Columns (:class:`~sb3_hier.experiments.perturbations.Perturbation`): each force level (``ForceDisturbance``, N) on
-each push body (the hand, the task's object, a named MuJoCo body), then each sensor-noise std (``SensorNoise`` on
-every observation entry) and friction scale range (``FrictionRandomization``), the last two at 0 N. Rows: each
-algorithm per action mode and, for hierarchical runs, manager setting (``replan``, or ``frozen``: the episode's
-first target s + g held, :class:`~sb3_hier.common.ablation.AblatedManager`); with ``expert=True`` also the scripted policy
-(:class:`~sb3_hier.envs.experts.ScriptedExpert`) on the env kwargs of each env's first run. Every cell uses the same
-seeded episodes. Per-run results are cached in the run folder (``robustness.json``; a force-only column on the hand
-with a re-planning manager keeps the key ``force=F|episodes=E|seed=S|deterministic=D``), the expert's in the output
-folder (``robustness_expert.json``), so re-running only evaluates what is missing. Sweeps, half-success
-magnitudes, their files and the figures: :mod:`sb3_hier.experiments.robustness_curves`.
+each push body (the hand, the task's object, a named MuJoCo body) and direction set (any, horizontal), then each
+sensor-noise std (``SensorNoise`` on every observation entry) and friction scale range (``FrictionRandomization``),
+the last two at 0 N. Rows: each algorithm per action mode and, for hierarchical runs, manager setting (``replan``, or
+``frozen``: the episode's first target s + g held, :class:`~sb3_hier.common.ablation.AblatedManager`); with
+``expert=True`` also the scripted policy (:class:`~sb3_hier.envs.experts.ScriptedExpert`) on the env kwargs of each
+env's first run. Every cell uses the same seeded episodes. Per-run results are cached in the run folder
+(``robustness.json``; a force-only column on the hand with a re-planning manager keeps the key
+``force=F|episodes=E|seed=S|deterministic=D``), the expert's in the output folder (``robustness_expert.json``), so
+re-running only evaluates what is missing. Sweeps, half-success magnitudes, their files and the figures:
+:mod:`sb3_hier.experiments.robustness_curves`.
 
 Outputs: ``robustness_runs.csv`` (:data:`RUN_COLUMNS`), ``robustness.csv`` (:data:`AGG_COLUMNS`),
 ``robustness_summary_runs.csv``, ``robustness_summary.csv``, ``robustness_<dimension>.png`` and ``robustness.md``.
@@ -26,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from sb3_hier.common.evaluation import evaluate_success
+from sb3_hier.envs.wrappers import PUSH_DIRECTIONS
 from sb3_hier.experiments import config as cfg
 from sb3_hier.experiments.common import find_runs, make_env, mean_ci, read_run, write_text_atomic
 from sb3_hier.experiments.evaluate import evaluate, load_model, run_info, write_rows
@@ -33,6 +35,7 @@ from sb3_hier.experiments.perturbations import (
     HAND,
     Perturbation,
     check_body,
+    check_directions,
     check_managers,
     check_modes,
     columns,
@@ -44,6 +47,7 @@ from sb3_hier.experiments.robustness_curves import (
     MANAGER_SETTINGS,
     SweepStop,
     check_sweeps,
+    parse_force_dimension,
     setting_label,
     setting_order,
     sweep_all,
@@ -57,13 +61,13 @@ EXPERT_CACHE_FILE = "robustness_expert.json"
 MODEL_KEY = "model"
 #: new columns are appended, so that readers of the older files keep working
 _SETTING_COLUMNS = ["body", "mode", "manager", "dimension", "magnitude"]
-# success at the last step ("final") comes last, so that files written before it read the same
+# success at the last step ("final"), then the push directions come last, so that files written before them read the same
 AGG_COLUMNS = ["env", "algo", "perturbation", "force", "noise", "friction", "n_seeds",
                "success_mean", "success_ci95", "return_mean", "return_ci95", *_SETTING_COLUMNS,
-               "final_success_mean", "final_success_ci95"]  # fmt: skip
+               "final_success_mean", "final_success_ci95", "directions"]  # fmt: skip
 RUN_COLUMNS = ["env", "algo", "seed", "run", "perturbation", "force", "noise", "friction",
                "success_rate", "mean_return", "mean_length", "episodes", *_SETTING_COLUMNS,
-               "final_success_rate"]  # fmt: skip
+               "final_success_rate", "directions"]  # fmt: skip
 
 #: how a run acts in an evaluation: (action mode, manager setting)
 Setting = tuple[str, str]
@@ -117,12 +121,12 @@ class _Evaluator:
             self.models[run_dir] = load_model(run_dir)[0]
         groups: dict[tuple[Any, ...], list[Perturbation]] = defaultdict(list)
         for c, (mode, manager) in missing:  # one env per wrapper set and setting, every force level on it
-            groups[(c.noise, c.friction, c.body, mode, manager)].append(c)
-        for (noise, friction, body, mode, manager), group in groups.items():
+            groups[(c.noise, c.friction, c.body, c.directions, mode, manager)].append(c)
+        for (noise, friction, _, _, mode, manager), group in groups.items():
             deterministic = mode == ACTION_MODES[0]
             new = evaluate(run_dir, episodes=self.episodes, forces=[c.force for c in group], noise=noise, friction=friction,
                            seed=self.seed, deterministic=deterministic, env_kwargs=self.env_kwargs,
-                           model=self.models[run_dir], force_kwargs=None if body == HAND else {"body": body},
+                           model=self.models[run_dir], force_kwargs=group[0].force_kwargs(),
                            manager=manager)  # fmt: skip
             for c, r in zip(group, new):
                 cache[c.key(self.episodes, self.seed, deterministic, manager)] = r
@@ -192,6 +196,8 @@ def evaluate_runs(
     :param modes: action modes, ``"deterministic"`` and/or ``"stochastic"`` (None: as ``deterministic`` says).
     :param managers: ``"replan"`` and/or ``"frozen"`` (hierarchical runs; flat runs are evaluated as ``replan``).
     :param models: already loaded models by run folder (not loaded again).
+    :param push_directions: ``"any"`` (uniform on the sphere) and/or ``"horizontal"`` (in the world's x-y plane): a
+        force column (and sweep) for each on every push body.
     :return: rows with ``RUN_COLUMNS``.
     :raises ValueError: on a negative force or std, a malformed friction range, an unknown mode or manager setting.
     """
@@ -223,8 +229,7 @@ def evaluate_expert_rows(
 
     rows = []
     for c in cells:
-        force_kwargs = None if c.body == HAND else {"body": c.body}
-        env = make_env(env_id, env_kwargs, force=c.force, noise=c.noise, friction=c.friction, force_kwargs=force_kwargs)
+        env = make_env(env_id, env_kwargs, force=c.force, noise=c.noise, friction=c.friction, force_kwargs=c.force_kwargs())
         try:
             try:
                 expert = ScriptedExpert(env)
@@ -310,6 +315,9 @@ def markdown_table(agg: Sequence[dict[str, Any]], notes: Sequence[str] = ()) -> 
         if any(c.body != HAND for c in cells):
             lines += ["", "F N (object): the force pushes the task's object (Lift, PickPlace: the cube; Stack: cube A) "
                       "instead of the hand; F N (name): that MuJoCo body."]  # fmt: skip
+        if any(c.directions != PUSH_DIRECTIONS[0] for c in cells):
+            lines += ["", "F N (horizontal): each push's direction is drawn in the world's x-y plane (otherwise: "
+                      "uniformly on the sphere)."]  # fmt: skip
         if any(s[2] != MANAGER_SETTINGS[0] for s in settings):
             lines += ["", "frozen manager: the manager decides once, at the episode start; the worker pursues that "
                       "target s + g to the end instead of a new sub-goal every manager period."]  # fmt: skip
@@ -397,6 +405,7 @@ def robustness(
     noise_step: float | None = None,
     max_noise: float | None = None,
     models: Mapping[str | Path, Any] | None = None,
+    push_directions: Sequence[str] = PUSH_DIRECTIONS[:1],
 ) -> dict[str, Any]:
     """Evaluate ``runs`` in every column (and sweep), write the CSVs, the figures and ``robustness.md``.
 
@@ -422,18 +431,24 @@ def robustness(
     :param noise_step: noise sweep increment (std), with ``max_noise``.
     :param max_noise: the noise sweep's last level.
     :param models: already loaded models by run folder (not loaded again).
+    :param push_directions: ``"any"`` (uniform on the sphere) and/or ``"horizontal"`` (in the world's x-y plane): a
+        force column (and sweep) for each on every push body.
     :return: ``rows``, ``aggregate``, ``summary_runs``, ``summary``, ``stops`` (:class:`SweepStop`), ``markdown``,
         ``notes`` and the written ``files``.
-    :raises ValueError: on a bad magnitude, friction range, body, mode, manager setting or sweep argument, all
-        before anything is evaluated.
+    :raises ValueError: on a bad magnitude, friction range, body, direction set, mode, manager setting or sweep
+        argument, all before anything is evaluated.
     """
     out = Path(out)
     fraction, sweeps = check_sweeps(until_below, force_step, max_force, noise_step, max_noise)
     if forces is None:
         forces = (0.0,) if any(s.kind == "force" for s in sweeps) else (0.0, 5.0, 10.0, 15.0)
     bodies = list(dict.fromkeys(check_body(b) for b in ((push_bodies,) if isinstance(push_bodies, str) else push_bodies)))
+    given = (push_directions,) if isinstance(push_directions, str) else tuple(push_directions)
+    directions = list(dict.fromkeys(check_directions(d) for d in given))
+    if not directions:
+        raise ValueError("--push-directions (none): expected any and/or horizontal")
     settings = _settings(check_modes(modes, deterministic), check_managers(managers))
-    cells = columns(forces, noises, frictions, bodies)  # validates before any evaluation
+    cells = columns(forces, noises, frictions, bodies, directions)  # validates before any evaluation
     if sweeps and Perturbation() not in cells:
         cells.insert(0, Perturbation())  # every sweep starts unperturbed
     run_dirs = find_runs(runs)
@@ -466,11 +481,14 @@ def robustness(
         rows += expert_cells(env_id, cells)
 
     def level_rows(env_id: str, dimension: str, level: float) -> list[dict[str, Any]]:
-        body = dimension.removeprefix("force-")
-        cell = Perturbation(noise=level) if dimension == "noise" else Perturbation(force=level, body=body)
+        if dimension == "noise":
+            cell = Perturbation(noise=level)
+        else:
+            body, along = parse_force_dimension(dimension)
+            cell = Perturbation(force=level, body=body, directions=along)
         return evaluator.rows(envs[env_id][1], [cell], settings) + expert_cells(env_id, [cell])
 
-    swept, stops = sweep_all(list(envs), sweeps, bodies, level_rows, fraction, verbose)
+    swept, stops = sweep_all(list(envs), sweeps, bodies, level_rows, fraction, verbose, directions)
     rows += swept
     if expert and any(m != ACTION_MODES[0] for m, _ in settings):
         notes.append(f"runs act stochastically, the {EXPERT} row is deterministic")

@@ -3,18 +3,19 @@
 Works on the per-run rows of :mod:`sb3_hier.experiments.robustness`, which name their sweep ``dimension`` and the
 ``magnitude`` along it:
 
-=================  ======================================================  =======================================
-dimension          perturbation                                            magnitude
-=================  ======================================================  =======================================
-``force-hand``     ``ForceDisturbance`` on the Panda hand                  force, N
-``force-object``   ``ForceDisturbance`` on the task's object               force, N
-``force-<body>``   ``ForceDisturbance`` on another MuJoCo body             force, N
-``noise``          ``SensorNoise`` on every observation entry              std
-``friction``       ``FrictionRandomization(scale_range=(low, high))``      ``max(1 - low, high - 1)``: the largest
-                                                                           deviation of the scale from nominal (for
-                                                                           the half-success: ``1 - low``, below)
-``none``           nothing (the 0 N column)                                0: the first point of every dimension
-=================  ======================================================  =======================================
+===========================  ======================================================  =======================================
+dimension                    perturbation                                            magnitude
+===========================  ======================================================  =======================================
+``force-hand``               ``ForceDisturbance`` on the Panda hand                  force, N
+``force-object``             ``ForceDisturbance`` on the task's object               force, N
+``force-<body>``             ``ForceDisturbance`` on another MuJoCo body             force, N
+``force-<body>|horizontal``  ``ForceDisturbance`` on that body, x-y directions only  force, N
+``noise``                    ``SensorNoise`` on every observation entry              std
+``friction``                 ``FrictionRandomization(scale_range=(low, high))``      ``max(1 - low, high - 1)``: the largest
+                                                                                     deviation of the scale from nominal (for
+                                                                                     the half-success: ``1 - low``, below)
+``none``                     nothing (the 0 N column)                                0: the first point of every dimension
+===========================  ======================================================  =======================================
 
 **Sweeps** (:class:`Sweep`, :func:`run_sweep`): magnitudes ``0, step, 2 step, …`` up to a maximum, evaluated one
 level at a time; with ``until_below`` the sweep stops at the first level where the best configuration (algorithm,
@@ -58,6 +59,7 @@ from pathlib import Path
 from typing import Any
 
 from sb3_hier.common.extras import MissingExtraError
+from sb3_hier.envs.wrappers import PUSH_DIRECTIONS
 from sb3_hier.experiments.common import mean_ci
 from sb3_hier.experiments.evaluate import MANAGERS, write_rows
 
@@ -80,6 +82,18 @@ REACHED, CENSORED, UNDEFINED = "reached", "censored", "undefined"
 # ---- names ------------------------------------------------------------------------------------------------------------
 
 
+def force_dimension(body: str, directions: str = PUSH_DIRECTIONS[0]) -> str:
+    """The dimension of a force sweep on ``body``: ``force-<body>``, with ``|horizontal`` for pushes in the x-y plane
+    (``|`` is the one character a push body may not hold, so the body reads back whole)."""
+    return f"force-{body}" if directions == PUSH_DIRECTIONS[0] else f"force-{body}|{directions}"
+
+
+def parse_force_dimension(dimension: str) -> tuple[str, str]:
+    """``(body, directions)`` of a :func:`force_dimension`."""
+    body, _, directions = dimension.removeprefix("force-").partition("|")
+    return body, directions or PUSH_DIRECTIONS[0]
+
+
 def dimension_unit(dimension: str) -> str:
     """The unit of a dimension's half-success magnitude: ``N``, ``std`` or ``1 - scale`` (friction's reduction)."""
     if dimension.startswith("force-"):
@@ -90,8 +104,9 @@ def dimension_unit(dimension: str) -> str:
 def dimension_label(dimension: str) -> str:
     """What a dimension's axis reads, e.g. ``force on the hand (N)``."""
     if dimension.startswith("force-"):
-        body = dimension.removeprefix("force-")
-        return f"force on the {body} (N)" if body in ("hand", "object") else f"force on body {body} (N)"
+        body, directions = parse_force_dimension(dimension)
+        force = "force" if directions == PUSH_DIRECTIONS[0] else f"{directions} force"
+        return f"{force} on the {body} (N)" if body in ("hand", "object") else f"{force} on body {body} (N)"
     return {"noise": "sensor-noise std", "friction": "friction reduction, 1 − scale"}.get(dimension, dimension)
 
 
@@ -162,9 +177,11 @@ class Sweep:
         object.__setattr__(self, "step", float(self.step))
         object.__setattr__(self, "maximum", float(self.maximum))
 
-    def dimensions(self, push_bodies: Sequence[str]) -> list[str]:
-        """The dimensions it sweeps: ``force-<body>`` for each push body, or ``noise``."""
-        return [f"force-{b}" for b in push_bodies] if self.kind == "force" else ["noise"]
+    def dimensions(self, push_bodies: Sequence[str], push_directions: Sequence[str] = PUSH_DIRECTIONS[:1]) -> list[str]:
+        """The dimensions it sweeps: :func:`force_dimension` for each push body and direction set, or ``noise``."""
+        if self.kind != "force":
+            return ["noise"]
+        return [force_dimension(b, d) for b in push_bodies for d in push_directions]
 
     def levels(self) -> list[float]:
         """``0, step, 2 step, …, <= maximum`` (rounded, so ``3 × 0.1`` is the ``0.3`` a cache key expects)."""
@@ -292,6 +309,7 @@ def sweep_all(
     evaluate_level: Callable[[str, str, float], list[dict[str, Any]]],
     until_below: float | None,
     verbose: bool = False,
+    push_directions: Sequence[str] = PUSH_DIRECTIONS[:1],
 ) -> tuple[list[dict[str, Any]], list[SweepStop]]:
     """Every env's sweep along every dimension (:func:`run_sweep`), each stopping on its own.
 
@@ -301,13 +319,14 @@ def sweep_all(
     :param evaluate_level: ``(env, dimension, magnitude) -> per-run rows`` of that env.
     :param until_below: the stopping fraction, or None.
     :param verbose: print where each sweep stopped.
+    :param push_directions: the force sweeps' direction sets (``any``, ``horizontal``), each swept on every body.
     :return: all rows evaluated and the stops, in the order swept.
     """
     rows: list[dict[str, Any]] = []
     stops = []
     for env in envs:
         for sweep in sweeps:
-            for dim in sweep.dimensions(push_bodies):
+            for dim in sweep.dimensions(push_bodies, push_directions):
                 new, stop = run_sweep(env, dim, sweep.levels(), functools.partial(evaluate_level, env, dim), until_below)
                 rows += new
                 stops.append(stop)
@@ -498,6 +517,8 @@ __all__ = [
     "check_fraction",
     "check_sweeps",
     "dimension_label",
+    "force_dimension",
+    "parse_force_dimension",
     "dimension_unit",
     "half_success",
     "half_success_runs",
