@@ -584,6 +584,23 @@ def test_manipulation_demos_trains_each_task_from_its_own_demos_entry(tmp_path, 
         assert f"controller='{controller}'" in entry["env_kwargs"] and "episodes=100" in entry["demonstrations"], entry
 
 
+def test_manipulation_demos_trains_the_algorithms_named_by_algos(tmp_path):
+    calls, run_root = _dry_run(REPRODUCE / "manipulation_demos.sh", tmp_path, {"SEEDS": "0", "ALGOS": "hddpg ddpg"},
+                               args=["lift_torque"])  # fmt: skip
+    trains = [args for program, *args in calls if program == "sb3-hier" and args[0] == "train"]
+    assert sorted(_option(args, "--algo")[0] for args in trains) == ["ddpg", "hddpg"]
+    for args in trains:
+        algo = _option(args, "--algo")[0]
+        assert _option(args, "--config") == [f"zoo_configs/demos/{algo}.yml"], args
+        assert (ROOT / "zoo_configs" / "demos" / f"{algo}.yml").is_file()
+    ablations = [args for program, *args in calls if program == "sb3-hier" and "--manager-ablation" in args]
+    assert [_option(a, "--out") for a in ablations] == [["results/lift_torque_demos/manager_ablation_hddpg_seed0.csv"]]
+    assert not [args for program, *args in calls if program == "sb3-hier" and args[0] == "plot-subgoals"]  # no hsac run
+    result = _run_without_the_venv("manipulation_demos.sh", ["lift_torque"], tmp_path / "runs2", ALGOS="hddpg dpg")
+    assert result.returncode == 2 and "ALGOS: unknown 'dpg' (hsac, sac, hddpg or ddpg)" in result.stderr
+    assert not (tmp_path / "runs2").exists()
+
+
 def test_reach_torque_sweeps_sensor_noise_on_every_run_with_the_expert(tmp_path):
     calls, run_root = _dry_run(REPRODUCE / "reach_torque.sh", tmp_path)
     noise = [args for program, *args in calls if program == "sb3-hier" and args[0] == "robustness" and "--noise" in args]
@@ -607,7 +624,7 @@ def test_manipulation_robustness_refuses_a_misspelt_perturbation_before_evaluati
 ROBUSTNESS_PERTURBATIONS = {
     "hand": ("pickplace_demos", {"--push-body": ["hand"], "--max-force": ["120"], "--modes": ["deterministic", "stochastic"]}),
     "hand_manager_frozen": ("pickplace_demos/hsac", {"--push-body": ["hand"], "--manager": ["replan", "frozen"]}),
-    "object": ("pickplace_demos", {"--push-body": ["object"], "--max-force": ["8"]}),
+    "object": ("pickplace_demos", {"--push-body": ["object"], "--push-directions": ["horizontal"], "--max-force": ["2"]}),
     "noise": ("pickplace_demos", {"--force": ["0"], "--max-noise": ["0.1"]}),
     "friction": ("pickplace_demos", {"--force": ["0"], "--friction": ["0.02-0.02", "0.05-0.05", "0.1-0.1", "0.5-0.5",
                                                                       "2-2", "0.5-1.5"]}),

@@ -8,13 +8,22 @@
 # HSAC seed 0, and 50 deterministic episodes of every final model. Seed paper: 10M steps x 5 seeds.
 # lift_torque is Lift under the seed paper's joint-torque control, the checkpoints of its Table 2 (its entry in the demos
 # configs names JOINT_TORQUE).
+# ALGOS="hddpg ddpg" trains those instead of hsac and sac (zoo_configs/demos has them for lift_torque); the curves plot
+# every algorithm in the task's run folder.
 # Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace | lift_torque; RUN_ROOT=..., STEPS=...,
-#        SEEDS=...)
+#        SEEDS=..., ALGOS=...)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
 STEPS=${STEPS:-60000}
 SEEDS=${SEEDS:-0 1 2}
+ALGOS=${ALGOS:-hsac sac}
+for algo in $ALGOS; do  # a misspelt name stops the script before any run starts
+  case $algo in
+    hsac | sac | hddpg | ddpg) ;;
+    *) echo "ALGOS: unknown '$algo' (hsac, sac, hddpg or ddpg)" >&2; exit 2 ;;
+  esac
+done
 case ${1:-} in
   stack) env=sb3_hier/PandaStack-v0; title="Panda Stack (OSC_POSITION, horizon 150) with 100 demonstrations" ;;
   pickplace) env=sb3_hier/PandaPickPlace-v0; title="Panda Pick-and-Place (OSC_POSITION, horizon 100) with 100 demonstrations" ;;
@@ -26,7 +35,7 @@ OUT=results/$1_demos
 export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
 slug=${env//\//-}
 for seed in $SEEDS; do
-  for algo in hsac sac; do
+  for algo in $ALGOS; do
     sb3-hier train --algo "$algo" --env "$env" --seed "$seed" --config "zoo_configs/demos/$algo.yml" \
       --out "$RUNS/$algo/${slug}_$seed" --timesteps "$STEPS" --eval-freq 10000 --eval-episodes 10 \
       --checkpoint --resume --no-progress-bar --threads 1 &
@@ -34,12 +43,21 @@ for seed in $SEEDS; do
   wait
 done
 sb3-hier plot "$RUNS" --out "$OUT" --title "$title, seeds $SEEDS"
-bash benchmarks/reproduce/collect_runs.sh "$RUNS" "$OUT" hsac sac
+# shellcheck disable=SC2086  # one argument per algorithm
+bash benchmarks/reproduce/collect_runs.sh "$RUNS" "$OUT" $ALGOS
 for seed in $SEEDS; do
-  for algo in hsac sac; do  # 50 deterministic episodes of the final model: success at any step and at the end
+  for algo in $ALGOS; do  # 50 deterministic episodes of the final model: success at any step and at the end
     sb3-hier evaluate "$RUNS/$algo/${slug}_$seed" --episodes 50 --out "$OUT/final_eval_${algo}_seed$seed.csv"
   done
-  run="$RUNS/hsac/${slug}_$seed"
-  sb3-hier evaluate "$run" --manager-ablation --episodes 50 --out "$OUT/manager_ablation_seed$seed.csv"
+  for algo in $ALGOS; do  # the hierarchies: does success drop without the manager?
+    case $algo in
+      hsac) ablation="$OUT/manager_ablation_seed$seed.csv" ;;  # the name the committed results already have
+      hddpg) ablation="$OUT/manager_ablation_hddpg_seed$seed.csv" ;;
+      *) continue ;;
+    esac
+    sb3-hier evaluate "$RUNS/$algo/${slug}_$seed" --manager-ablation --episodes 50 --out "$ablation"
+  done
 done
-sb3-hier plot-subgoals "$RUNS/hsac/${slug}_0" --episodes 2 --out "$OUT/subgoals_hsac_seed0.png"
+if [[ " $ALGOS " == *" hsac "* ]]; then
+  sb3-hier plot-subgoals "$RUNS/hsac/${slug}_0" --episodes 2 --out "$OUT/subgoals_hsac_seed0.png"
+fi

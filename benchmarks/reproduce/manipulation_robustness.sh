@@ -6,13 +6,13 @@
 # * hand: pushes on the end-effector, the Reach protocol (the paper's 0/5/10/15 N, then 20 N steps up to 120 N),
 #   deterministic and sampled actions, and the HSAC workers under their re-planning manager and under the manager
 #   frozen after its first decision;
-# * object: pushes on the cube (0.07 kg, 0.7 N of weight), 0.5 N and 1 N, then 1 N steps up to 8 N, both
-#   action modes;
+# * object: pushes on the cube in the horizontal plane (0.07 kg, 0.69 N of weight: a push with an upward part lifts
+#   it by itself, which counts as success), 0.25 N steps up to 2 N, both action modes;
 # * noise: Gaussian sensor noise on every observation entry, σ 0.005, then 0.01 steps up to 0.1;
 # * friction: the fingers' and the cube's sliding friction scaled by 0.02, 0.05, 0.1, 0.5 and 2 (fixed per column) and
 #   by U(0.5, 1.5) per episode.
 # Every sweep stops at the first level where the best learned policy is below 20 %. Pushes: probability 0.1 per step,
-# 5 control steps, a random direction (ForceDisturbance's defaults, as in Table 2). The cells are cached in each run's
+# 5 control steps, a random direction (ForceDisturbance's defaults, as in Table 2; on the cube, in the plane). The cells are cached in each run's
 # robustness.json, so running the script again only evaluates what is missing. Seed paper: 10M steps x 5 seeds.
 # Usage: bash benchmarks/reproduce/manipulation_robustness.sh TASK   (stack | pickplace | lift_torque; RUN_ROOT=...,
 #        EPISODES=50, PERTURBATIONS="hand hand_manager_frozen object noise friction", a subset runs only those)
@@ -45,7 +45,7 @@ if wanted hand_manager_frozen; then
   sb3-hier robustness "$RUNS/hsac" "${hand[@]}" --manager replan frozen "${common[@]}" --out "$OUT/hand_manager_frozen"
 fi
 if wanted object; then
-  sb3-hier robustness "$RUNS" --push-body object --force 0 0.5 1 --force-step 1 --max-force 8 \
+  sb3-hier robustness "$RUNS" --push-body object --push-directions horizontal --force-step 0.25 --max-force 2 \
     --modes deterministic stochastic --expert "${common[@]}" --out "$OUT/object"
 fi
 if wanted noise; then
