@@ -1,7 +1,7 @@
 # Flat DDPG (SB3's own) with the same demonstrations as zoo_configs/demos/sac.yml: the same aids, budget and settings
 # (gamma 0.98, tau 0.05, 256x256, half of every batch from 100 noisy expert episodes, behaviour cloning at weight 1),
 # with DDPG's Gaussian exploration noise (10 % of the action range) in place of SAC's entropy, and lr 1e-4 as in
-# zoo_configs/ddpg.yml's Lift entry: at SAC's 1e-3 its critic diverged on torque Lift (loss 0.2 -> 206 and Q ~ -actor
+# zoo_configs/ddpg.yml's Lift entry: at SAC's 1e-3 its critic diverged on torque Lift (loss 0.04 -> 359 and Q ~ -actor
 # loss ~ 1000, ten times the largest return, by 20k steps; 0 % success; docs/benchmarks.md).
 # Read by `sb3-hier train --algo ddpg --config zoo_configs/demos/ddpg.yml`.
 default: &default

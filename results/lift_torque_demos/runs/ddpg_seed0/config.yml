@@ -1,0 +1,38 @@
+algo: ddpg
+env: sb3_hier/PandaLift-v0
+seed: 0
+timesteps: 100000
+n_envs: 1
+env_kwargs:
+  controller: JOINT_TORQUE
+  horizon: 100
+  task_kwargs:
+    lift_reward: 1.0
+policy: MlpPolicy
+config_file: zoo_configs/demos/ddpg.yml
+overrides: {}
+hyperparams:
+  learning_rate: 0.0001
+  batch_size: 256
+  buffer_size: 100000
+  gamma: 0.98
+  tau: 0.05
+  learning_starts: 1000
+  policy_kwargs:
+    net_arch:
+    - 256
+    - 256
+  action_noise: NormalActionNoise(mu=[0. 0. 0. 0. 0. 0. 0. 0.], sigma=[0.1 0.1 0.1
+    0.1 0.1 0.1 0.1 0.1])
+demonstrations:
+  episodes: 100
+  action_noise: 0.1
+  demo_fraction: 0.5
+  bc_weight: 1.0
+  bc_q_filter: false
+  action_margin: 0.02
+worker_from: null
+eval:
+  freq: 10000
+  episodes: 10
+  seed: 10000
