@@ -188,6 +188,19 @@ def test_sweep_stops_where_the_best_algorithm_falls_below(fake_runs, tmp_path):
     assert sorted({n for _, n, _ in calls}) == [0.25, 0.5] and "swept 0–0.5 std (no --until-below)" in res["markdown"]
 
 
+def test_a_perturbation_checks_its_directions_and_has_one_unperturbed_column():
+    from sb3_hier.experiments.perturbations import Perturbation, columns
+
+    with pytest.raises(ValueError, match="--push-directions 'up': expected any and/or horizontal"):
+        Perturbation(force=5.0, directions="up")
+    assert Perturbation(force=0.0, directions="horizontal") == Perturbation()  # nothing pushed: no direction to draw
+    cells = columns([0, 5], push_bodies=["hand", "object"], push_directions=["any", "horizontal"])
+    assert [c.label for c in cells] == ["0 N", "5 N", "5 N (horizontal)", "5 N (object)", "5 N (object, horizontal)"]
+    assert [c.force_kwargs() for c in cells[1:]] == [None, {"directions": "horizontal"}, {"body": "object"},
+                                                      {"body": "object", "directions": "horizontal"}]  # fmt: skip
+    assert all(Perturbation.from_row(c.fields()) == c for c in cells)  # the CSV row reads back as its column
+
+
 def test_horizontal_pushes_are_their_own_columns_sweep_and_cache_keys(fake_runs, tmp_path, monkeypatch):
     root, _ = fake_runs
     seen = []
@@ -223,6 +236,9 @@ def test_horizontal_pushes_are_their_own_columns_sweep_and_cache_keys(fake_runs,
     seen.clear()
     rob.robustness([root], tmp_path / "again", force_step=5, max_force=10, push_directions=["horizontal"], episodes=2)
     assert seen == []
+    with pytest.raises(ValueError, match=r"--push-directions '\(none\)': expected any and/or horizontal"):
+        rob.robustness([root], tmp_path / "none", push_directions=[], episodes=2)
+    assert not (tmp_path / "none").exists()
 
 
 def test_cli_argument_errors_name_the_argument(fake_runs, tmp_path, capsys):

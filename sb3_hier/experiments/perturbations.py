@@ -43,13 +43,6 @@ def check_body(body: Any) -> str:
     return HAND if body == HAND_BODY else body
 
 
-def check_directions(directions: Any) -> str:
-    if directions not in PUSH_DIRECTIONS:
-        raise ValueError(f"--push-directions {directions!r}: expected {' and/or '.join(PUSH_DIRECTIONS)} (any: uniform on "
-                         "the sphere; horizontal: in the world's x-y plane)")  # fmt: skip
-    return str(directions)
-
-
 @dataclass(frozen=True)
 class Perturbation:
     """One column of Table 2: the perturbation wrappers an evaluation runs under.
@@ -77,7 +70,8 @@ class Perturbation:
         object.__setattr__(self, "force", float(self.force))
         object.__setattr__(self, "noise", float(self.noise))
         object.__setattr__(self, "body", check_body(self.body) if self.force > 0 else HAND)
-        object.__setattr__(self, "directions", check_directions(self.directions) if self.force > 0 else PUSH_DIRECTIONS[0])
+        directions = check_directions((self.directions,))[0] if self.force > 0 else PUSH_DIRECTIONS[0]
+        object.__setattr__(self, "directions", directions)
         if self.friction is not None:
             object.__setattr__(self, "friction", parse_friction(self.friction))
 
@@ -91,7 +85,7 @@ class Perturbation:
         """The column header: ``"5 N"``, ``"5 N (object)"``, ``"5 N (object, horizontal)"``, ``"noise 0.01"``,
         ``"friction 0.5-1.5"`` (joined by ``+`` when combined)."""
         parts = [f"{self.force:g} N"] if self.force or (not self.noise and self.friction is None) else []
-        where = [self.body] * (self.body != HAND) + [self.directions] * (self.directions != PUSH_DIRECTIONS[0])
+        where = [w for w, default in ((self.body, HAND), (self.directions, PUSH_DIRECTIONS[0])) if w != default]
         if where:
             parts[0] += f" ({', '.join(where)})"
         if self.noise:
@@ -200,6 +194,15 @@ def check_modes(modes: Sequence[str] | str | None, deterministic: bool = True) -
     if modes is None:
         return (ACTION_MODES[0] if deterministic else ACTION_MODES[1],)
     return _check_choices("--modes", modes, ACTION_MODES, "deterministic or sampled actions")
+
+
+def check_directions(directions: Sequence[str] | str) -> tuple[str, ...]:
+    """The push direction sets: ``any`` (uniform on the sphere) and/or ``horizontal`` (in the world's x-y plane).
+
+    :raises ValueError: naming ``--push-directions`` otherwise (or when none is given).
+    """
+    return _check_choices("--push-directions", directions, PUSH_DIRECTIONS,
+                          "any: uniform on the sphere; horizontal: in the world's x-y plane")  # fmt: skip
 
 
 def check_managers(managers: Sequence[str] | str) -> tuple[str, ...]:

@@ -196,8 +196,6 @@ def evaluate_runs(
     :param modes: action modes, ``"deterministic"`` and/or ``"stochastic"`` (None: as ``deterministic`` says).
     :param managers: ``"replan"`` and/or ``"frozen"`` (hierarchical runs; flat runs are evaluated as ``replan``).
     :param models: already loaded models by run folder (not loaded again).
-    :param push_directions: ``"any"`` (uniform on the sphere) and/or ``"horizontal"`` (in the world's x-y plane): a
-        force column (and sweep) for each on every push body.
     :return: rows with ``RUN_COLUMNS``.
     :raises ValueError: on a negative force or std, a malformed friction range, an unknown mode or manager setting.
     """
@@ -443,10 +441,7 @@ def robustness(
     if forces is None:
         forces = (0.0,) if any(s.kind == "force" for s in sweeps) else (0.0, 5.0, 10.0, 15.0)
     bodies = list(dict.fromkeys(check_body(b) for b in ((push_bodies,) if isinstance(push_bodies, str) else push_bodies)))
-    given = (push_directions,) if isinstance(push_directions, str) else tuple(push_directions)
-    directions = list(dict.fromkeys(check_directions(d) for d in given))
-    if not directions:
-        raise ValueError("--push-directions (none): expected any and/or horizontal")
+    directions = list(check_directions(push_directions))
     settings = _settings(check_modes(modes, deterministic), check_managers(managers))
     cells = columns(forces, noises, frictions, bodies, directions)  # validates before any evaluation
     if sweeps and Perturbation() not in cells:
