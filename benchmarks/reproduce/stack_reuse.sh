@@ -3,8 +3,8 @@
 # hand and finger sub-goals (50k steps; its evaluations only checkpoint it); stage 2 trains a Stack manager with 100 demonstrations over that worker,
 # kept as it is (60k steps), seed by seed; the flat baseline is SAC with the same demonstrations
 # (zoo_configs/demos/sac.yml, manipulation_demos.sh). Every evaluation checkpoints model + buffers, so running the
-# script again resumes. Then the curves, the run folders' data and the manager ablation of each Stack run in
-# results/stack_reuse. Seed paper: 10M steps x 5 seeds.
+# script again resumes. Then the curves, the run folders' data (the skills' in skill/) and the manager ablation of each
+# Stack run in results/stack_reuse. Seed paper: 10M steps x 5 seeds.
 # Usage: bash benchmarks/reproduce/stack_reuse.sh    (RUN_ROOT=... default runs/; SEEDS="0 1 2"; SKILL_STEPS, STEPS)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -25,6 +25,7 @@ for seed in $SEEDS; do
 done
 sb3-hier plot "$RUNS/stack" --out "$OUT" --title "Panda Stack, 100 demonstrations, a worker reused from Lift, seeds $SEEDS"
 bash benchmarks/reproduce/collect_runs.sh "$RUNS/stack" "$OUT" hsac
+DEST_SUBDIR=skill bash benchmarks/reproduce/collect_runs.sh "$RUNS" "$OUT" hsac  # the stage-1 runs: the skills' data
 for seed in $SEEDS; do
   sb3-hier evaluate "$RUNS/stack/hsac/sb3_hier-PandaStack-v0_$seed" --manager-ablation --episodes 50 \
     --out "$OUT/manager_ablation_seed$seed.csv"

@@ -4,7 +4,8 @@
 # reaching them (env_reward_weight 0) with sub-goal hindsight on half of each batch, and seeing only the robot
 # entries 0-31 that every Panda task shares (observation_dims). Stage 2 (PandaStack-v0): the Stack entry of
 # zoo_configs/demos/hsac.yml with the same sub-goal space, its worker copied from stage 1's run (worker_from) and
-# kept (trainable: false), so only the manager learns. Measured with benchmarks/reproduce/stack_reuse.sh; not run yet.
+# kept (trainable: false), so only the manager learns. Measured with benchmarks/reproduce/stack_reuse.sh: seed 0 stacked in
+# 0 % at 60k, its worker reaching 80 % of the sub-goals within 3.5 cm (docs/benchmarks.md).
 # `sb3-hier train --algo hsac --config zoo_configs/reuse/hsac.yml ...`
 default: &default
   n_timesteps: !!float 5e4
