@@ -319,6 +319,7 @@ def _dry_run(script: Path, tmp_path: Path, extra_env: dict[str, str] | None = No
     stubbed call comes back as ``[program, *args]``, in order."""
     tree, run_root, log = tmp_path / "tree", tmp_path / "run_root", tmp_path / "calls.log"
     shutil.copytree(REPRODUCE, tree / "benchmarks" / "reproduce")
+    shutil.copytree(ROOT / "zoo_configs", tree / "zoo_configs")  # the scripts check the config files they name
     for folder in (ROOT / "results").rglob("*"):  # the results folders exist in a checkout (redirects write there)
         if folder.is_dir():
             (tree / folder.relative_to(ROOT)).mkdir(parents=True, exist_ok=True)
@@ -598,6 +599,24 @@ def test_manipulation_demos_trains_the_algorithms_named_by_algos(tmp_path):
     assert not [args for program, *args in calls if program == "sb3-hier" and args[0] == "plot-subgoals"]  # no hsac run
     result = _run_without_the_venv("manipulation_demos.sh", ["lift_torque"], tmp_path / "runs2", ALGOS="hddpg dpg")
     assert result.returncode == 2 and "ALGOS: unknown 'dpg' (hsac, sac, hddpg or ddpg)" in result.stderr
+    assert not (tmp_path / "runs2").exists()
+
+
+def test_manipulation_demos_trains_from_the_config_folder_named_by_configs(tmp_path):
+    calls, run_root = _dry_run(REPRODUCE / "manipulation_demos.sh", tmp_path,
+                               {"SEEDS": "0", "ALGOS": "hsac", "CONFIGS": "demos_subgoals"}, args=["pickplace"])  # fmt: skip
+    trains = [args for program, *args in calls if program == "sb3-hier" and args[0] == "train"]
+    assert len(trains) == 1 and _option(trains[0], "--config") == ["zoo_configs/demos_subgoals/hsac.yml"], trains
+    run = run_root / "pickplace_demos_subgoals" / "hsac" / "sb3_hier-PandaPickPlace-v0_0"
+    assert _option(trains[0], "--out") == [str(run)], trains
+    ablations = [args for program, *args in calls if program == "sb3-hier" and "--manager-ablation" in args]
+    assert [_option(a, "--out") for a in ablations] == [["results/pickplace_demos_subgoals/manager_ablation_seed0.csv"]]
+    plots = [args for program, *args in calls if program == "sb3-hier" and args[0] == "plot"]
+    assert plots[0][1] == str(run_root / "pickplace_demos_subgoals") and "zoo_configs/demos_subgoals" in plots[0][-1]
+    # the folder has no flat SAC: asking for it stops the script before anything runs
+    result = _run_without_the_venv("manipulation_demos.sh", ["pickplace"], tmp_path / "runs2", CONFIGS="demos_subgoals")
+    assert result.returncode == 2
+    assert "CONFIGS=demos_subgoals: zoo_configs/demos_subgoals/sac.yml does not exist (ALGOS has 'sac')" in result.stderr
     assert not (tmp_path / "runs2").exists()
 
 

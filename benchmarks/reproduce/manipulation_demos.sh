@@ -9,20 +9,26 @@
 # lift_torque is Lift under the seed paper's joint-torque control, the checkpoints of its Table 2 (its entry in the demos
 # configs names JOINT_TORQUE).
 # ALGOS="hddpg ddpg" trains those instead of hsac and sac (zoo_configs/demos has them for lift_torque); the curves plot
-# every algorithm in the task's run folder.
+# every algorithm in the task's run folder. CONFIGS=demos_subgoals (a folder of zoo_configs/, default demos) trains
+# from that folder's entries instead, into runs/TASK_demos_subgoals and results/TASK_demos_subgoals; demos_subgoals has
+# hsac only (the worker paid for its sub-goals alone), so it goes with ALGOS=hsac.
 # Usage: bash benchmarks/reproduce/manipulation_demos.sh TASK   (stack | pickplace | lift_torque; RUN_ROOT=..., STEPS=...,
-#        SEEDS=..., ALGOS=...)
+#        SEEDS=..., ALGOS=..., CONFIGS=...)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
 STEPS=${STEPS:-60000}
 SEEDS=${SEEDS:-0 1 2}
 ALGOS=${ALGOS:-hsac sac}
+CONFIGS=${CONFIGS:-demos}
 for algo in $ALGOS; do  # a misspelt name stops the script before any run starts
   case $algo in
     hsac | sac | hddpg | ddpg) ;;
     *) echo "ALGOS: unknown '$algo' (hsac, sac, hddpg or ddpg)" >&2; exit 2 ;;
   esac
+  if [ ! -f "zoo_configs/$CONFIGS/$algo.yml" ]; then
+    echo "CONFIGS=$CONFIGS: zoo_configs/$CONFIGS/$algo.yml does not exist (ALGOS has '$algo')" >&2; exit 2
+  fi
 done
 case ${1:-} in
   stack) env=sb3_hier/PandaStack-v0; title="Panda Stack (OSC_POSITION, horizon 150) with 100 demonstrations" ;;
@@ -30,13 +36,14 @@ case ${1:-} in
   lift_torque) env=sb3_hier/PandaLift-v0; title="Panda Lift (JOINT_TORQUE, horizon 100) with 100 demonstrations" ;;
   *) echo "usage: $0 stack|pickplace|lift_torque" >&2; exit 2 ;;
 esac
-RUNS=$RUN_ROOT/$1_demos
-OUT=results/$1_demos
+[ "$CONFIGS" = demos ] || title+=", zoo_configs/$CONFIGS"
+RUNS=$RUN_ROOT/$1_$CONFIGS
+OUT=results/$1_$CONFIGS
 export OMP_NUM_THREADS=1 GOMP_SPINCOUNT=20000
 slug=${env//\//-}
 for seed in $SEEDS; do
   for algo in $ALGOS; do
-    sb3-hier train --algo "$algo" --env "$env" --seed "$seed" --config "zoo_configs/demos/$algo.yml" \
+    sb3-hier train --algo "$algo" --env "$env" --seed "$seed" --config "zoo_configs/$CONFIGS/$algo.yml" \
       --out "$RUNS/$algo/${slug}_$seed" --timesteps "$STEPS" --eval-freq 10000 --eval-episodes 10 \
       --checkpoint --resume --no-progress-bar --threads 1 &
   done
