@@ -3,7 +3,9 @@
 # worker's env reward removed (env_reward_weight 0), so that it can do the task only through the manager's sub-goals,
 # which therefore cover the hand (+-0.2 m) and the fingers (+-0.04 m) per c = 10 steps: without a finger sub-goal
 # nothing would pay the worker to grasp. Half of the worker's batch is relabelled with sub-goals it reached
-# (hindsight_fraction). Read by `sb3-hier train --algo hsac --config zoo_configs/demos_subgoals/hsac.yml`.
+# (hindsight_fraction). Measured (100k, 3 seeds, docs/benchmarks.md): 54 / 32 / 0 % success, 0 % on every seed with
+# zero, random or frozen sub-goals; below the demos entry's 64 / 98 / 98 %, where the worker is also paid the env reward.
+# Read by `sb3-hier train --algo hsac --config zoo_configs/demos_subgoals/hsac.yml`.
 default: &default
   n_timesteps: !!float 1e5
   policy: MlpPolicy
