@@ -620,6 +620,22 @@ def test_manipulation_demos_trains_from_the_config_folder_named_by_configs(tmp_p
     assert not (tmp_path / "runs2").exists()
 
 
+def test_stack_reuse_trains_the_skill_then_stack_over_it_and_collects_both_stages(tmp_path):
+    run_root = tmp_path / "run_root"
+    skill, stack = run_root / "reuse/hsac/sb3_hier-PandaLift-v0_0", run_root / "reuse/stack/hsac/sb3_hier-PandaStack-v0_0"
+    for run in (skill, stack):  # the run folders the (stubbed) training would have written
+        run.mkdir(parents=True)
+        (run / "config.yml").write_text("seed: 0\n")
+    calls, _ = _dry_run(REPRODUCE / "stack_reuse.sh", tmp_path, {"SEEDS": "0"})
+    trains = [args for program, *args in calls if program == "sb3-hier" and args[0] == "train"]
+    assert [_option(a, "--env")[0] for a in trains] == ["sb3_hier/PandaLift-v0", "sb3_hier/PandaStack-v0"]
+    assert _option(trains[0], "--out") == [str(skill)] and _every(trains[1], "--hparam") == [f"worker_from={skill}"]
+    copies = {(a[0], a[1]) for program, *a in calls if program == "cp"}
+    assert (str(stack / "config.yml"), "results/stack_reuse/runs/hsac_seed0/") in copies, copies
+    assert (str(skill / "config.yml"), "results/stack_reuse/skill/hsac_seed0/") in copies, copies  # the skill's own data
+    assert len(copies) == 2, copies  # nothing of the skill lands in runs/, nothing of Stack in skill/
+
+
 def test_reach_torque_sweeps_sensor_noise_on_every_run_with_the_expert(tmp_path):
     calls, run_root = _dry_run(REPRODUCE / "reach_torque.sh", tmp_path)
     noise = [args for program, *args in calls if program == "sb3-hier" and args[0] == "robustness" and "--noise" in args]
