@@ -2,6 +2,7 @@
 
 from sb3_hier import envs  # noqa: F401  (registers the gymnasium ids)
 from sb3_hier.common.behaviour_cloning import BehaviourCloning
+from sb3_hier.common.critics import LayerNormSACPolicy
 from sb3_hier.common.demo_buffers import DemoReplayBuffer, load_demonstrations
 from sb3_hier.common.demonstrations import collect_demonstrations, read_demonstrations, write_demonstrations
 from sb3_hier.common.goals import GoalSpec
@@ -19,6 +20,7 @@ __all__ = [
     "GoalSpec",
     "HierarchicalDDPG",
     "HierarchicalSAC",
+    "LayerNormSACPolicy",
     "ScriptedExpert",
     "SensorNoise",
     "__version__",

@@ -22,6 +22,7 @@ from stable_baselines3.sac.policies import SACPolicy
 from torch import nn
 
 from sb3_hier.common.clock import manager_decision_due
+from sb3_hier.common.critics import LayerNormSACPolicy
 from sb3_hier.common.extractors import ObservationSubset
 from sb3_hier.common.goals import GoalBox, goal_transition
 from sb3_hier.common.spaces import FlatObservation
@@ -90,6 +91,8 @@ class HierarchicalPolicy(BasePolicy):
     :param manager_lr_schedule: the manager's learning-rate schedule (default: the worker's).
     :param net_arch: hidden layers of both levels (SB3 format); default [256, 256] (seed paper).
     :param activation_fn: activation of both levels.
+    :param layer_norm: LayerNorm in both levels' critics (:class:`~sb3_hier.common.critics.LayerNormSACPolicy`; a
+        worker without one, HierarchicalDDPG's, refuses it: give ``manager_net_kwargs=dict(layer_norm=True)``).
     :param manager_net_kwargs: extra ``SACPolicy`` kwargs of the manager only (e.g. ``net_arch``), override the above.
     :param worker_net_kwargs: extra kwargs of the worker's policy class only, override the above.
     :param manager_ent_coef: the manager's entropy coefficient (float, ``"auto"`` or ``"auto_<init>"``).
@@ -105,7 +108,7 @@ class HierarchicalPolicy(BasePolicy):
         (:class:`~sb3_hier.common.extractors.ObservationSubset`).
     """
 
-    worker_policy_class: type[BasePolicy] = SACPolicy
+    worker_policy_class: type[BasePolicy] = LayerNormSACPolicy
     manager: SACPolicy
     worker: Any  # SACPolicy or TD3Policy, per subclass
     manager_ent_coef: EntropyCoefficient
@@ -121,6 +124,7 @@ class HierarchicalPolicy(BasePolicy):
         manager_lr_schedule: Schedule | None = None,
         net_arch: list[int] | dict[str, list[int]] | None = None,
         activation_fn: type[nn.Module] = nn.ReLU,
+        layer_norm: bool = False,
         manager_net_kwargs: dict[str, Any] | None = None,
         worker_net_kwargs: dict[str, Any] | None = None,
         manager_ent_coef: float | str = "auto_0.1",
@@ -141,6 +145,7 @@ class HierarchicalPolicy(BasePolicy):
         self.manager_period = int(manager_period)
         self.net_arch = [256, 256] if net_arch is None else net_arch
         self.activation_fn = activation_fn
+        self.layer_norm = layer_norm
         self.manager_net_kwargs = dict(manager_net_kwargs or {})
         self.worker_net_kwargs = dict(worker_net_kwargs or {})
         self.manager_ent_coef_init = manager_ent_coef
@@ -158,8 +163,15 @@ class HierarchicalPolicy(BasePolicy):
         flat_space = self.flat_observation.space
         self.worker_observation_space = worker_observation_space(flat_space, self.goal_dim)
         manager_lr_schedule = manager_lr_schedule or lr_schedule
-        common = {"net_arch": self.net_arch, "activation_fn": activation_fn}
-        self.manager = SACPolicy(
+        common: dict[str, Any] = {"net_arch": self.net_arch, "activation_fn": activation_fn}
+        if layer_norm:
+            if not issubclass(self.worker_policy_class, LayerNormSACPolicy):
+                raise ValueError(
+                    f"policy_kwargs['layer_norm']=True: the worker ({self.worker_policy_class.__name__}) has no LayerNorm "
+                    "critic; give policy_kwargs=dict(manager_net_kwargs=dict(layer_norm=True)) for the manager's"
+                )
+            common["layer_norm"] = True
+        self.manager = LayerNormSACPolicy(
             flat_space, manager_action_space, manager_lr_schedule, **self._level_kwargs(common, self.manager_net_kwargs)
         )
         self.worker_observation_dims = None if worker_observation_dims is None else [int(i) for i in worker_observation_dims]
@@ -235,6 +247,7 @@ class HierarchicalPolicy(BasePolicy):
             manager_period=self.manager_period,
             net_arch=self.net_arch,
             activation_fn=self.activation_fn,
+            layer_norm=self.layer_norm,
             manager_net_kwargs=self.manager_net_kwargs,
             worker_net_kwargs=self.worker_net_kwargs,
             manager_ent_coef=self.manager_ent_coef_init,

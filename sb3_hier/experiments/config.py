@@ -22,8 +22,10 @@ from stable_baselines3 import DDPG, SAC, HerReplayBuffer
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.torch_layers import CombinedExtractor
 
 from sb3_hier import HierarchicalDDPG, HierarchicalSAC
+from sb3_hier.common.critics import LayerNormSACPolicy
 from sb3_hier.common.extras import require
 from sb3_hier.envs import ENV_SPECS
 
@@ -353,3 +355,24 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
             raise ConfigError(f"noise_type={noise_type!r}: valid: {_listing(noises)}")
         hp["action_noise"] = noises[noise_type](np.zeros(action_dim), std)
     return hp, run
+
+
+def policy_for(algo: str, policy: Any, model_kwargs: Mapping[str, Any]) -> Any:
+    """The policy a config's ``policy`` names, with the LayerNorm critic where ``policy_kwargs`` asks for one.
+
+    SB3's flat ``SACPolicy`` takes no ``layer_norm``; for ``--algo sac`` a ``layer_norm`` in ``policy_kwargs`` selects
+    :class:`~sb3_hier.common.critics.LayerNormSACPolicy` (``MultiInputPolicy``: with SB3's ``CombinedExtractor``). The
+    hierarchies take it in their own policy kwargs.
+
+    :raises ConfigError: ``layer_norm`` for DDPG, or beside a policy other than ``MlpPolicy`` / ``MultiInputPolicy``.
+    """
+    if "layer_norm" not in (model_kwargs.get("policy_kwargs") or {}) or algo.startswith("h"):
+        return policy
+    if algo != "sac":
+        raise ConfigError(f"policy_kwargs['layer_norm']: --algo {algo} has no LayerNorm critic (sac and hsac have)")
+    if policy == "MlpPolicy":
+        return LayerNormSACPolicy
+    if policy == "MultiInputPolicy":
+        model_kwargs["policy_kwargs"].setdefault("features_extractor_class", CombinedExtractor)  # type: ignore[index]
+        return LayerNormSACPolicy
+    raise ConfigError(f"policy_kwargs['layer_norm'] with policy={policy!r}: only MlpPolicy or MultiInputPolicy")

@@ -511,7 +511,8 @@ def train(
         vec.seed(seed + 7919 * segment)  # fresh, reproducible episodes after the restart
         rows = [r for r in read_evaluations(out / EVAL_FILE) if r["timesteps"] <= model.num_timesteps]
     else:
-        model = cls(run["policy"], vec, seed=seed, verbose=verbose, tensorboard_log=tb, device=device, **model_kwargs)
+        policy = cfg.policy_for(algo, run["policy"], model_kwargs)
+        model = cls(policy, vec, seed=seed, verbose=verbose, tensorboard_log=tb, device=device, **model_kwargs)
         rows = []
         if run["worker_from"] is not None:
             try:

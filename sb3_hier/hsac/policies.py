@@ -3,20 +3,22 @@
 from __future__ import annotations
 
 import torch as th
-from stable_baselines3.sac.policies import Actor, SACPolicy
+from stable_baselines3.sac.policies import Actor
 
+from sb3_hier.common.critics import LayerNormSACPolicy
 from sb3_hier.common.log_likelihood import squashed_gaussian_log_prob
 from sb3_hier.common.policies import HierarchicalPolicy
 
 
 class HierarchicalSACPolicy(HierarchicalPolicy):
-    """Manager and worker are both SB3 ``SACPolicy``s (tanh-squashed Gaussians with learned, state-dependent log-std).
+    """Manager and worker are both SB3 ``SACPolicy``s (tanh-squashed Gaussians with learned, state-dependent log-std),
+    with LayerNorm in their critics where ``layer_norm=True`` (:class:`~sb3_hier.common.critics.LayerNormSACPolicy`).
 
     The off-policy correction scores goals with the worker's *real* log-likelihood of the recorded actions, including
     the tanh change of variables (as h-baselines does for a SAC worker), not HIRO's squared-error surrogate.
     """
 
-    worker_policy_class = SACPolicy
+    worker_policy_class = LayerNormSACPolicy
 
     def worker_log_likelihood(self, worker_obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
         """log π_w(a | s ⊕ g) = log N(atanh a; μ, σ) − Σ log(1 − a²), for scaled actions a in [-1, 1].
