@@ -1,7 +1,7 @@
 algo: hsac
 env: sb3_hier/PandaPickPlace-v0
 seed: 0
-timesteps: 60000
+timesteps: 100000
 n_envs: 1
 env_kwargs:
   controller: OSC_POSITION
@@ -20,7 +20,7 @@ hyperparams:
   manager_period: 10
   learning_rate: 0.001
   batch_size: 256
-  buffer_size: 60000
+  buffer_size: 100000
   ent_coef: auto_0.01
   gamma: 0.98
   tau: 0.05
@@ -32,7 +32,7 @@ hyperparams:
     ent_coef_max: 0.01
     target_entropy: 0.0
     batch_size: 128
-    buffer_size: 60000
+    buffer_size: 100000
     gamma: 0.95
     tau: 0.05
     sliding_windows: true
