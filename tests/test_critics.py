@@ -70,6 +70,9 @@ def test_flat_sac_with_layer_norm_learns_saves_and_loads(tmp_path):
     assert loaded.policy.layer_norm and _layer_norms(loaded.policy.critic)
     for (name, p), (_, q) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
         assert th.equal(p, q), name
+    model.policy.save(tmp_path / "policy.pth")  # the policy alone: rebuilt from its constructor parameters
+    policy = LayerNormSACPolicy.load(tmp_path / "policy.pth")
+    assert policy.layer_norm and list(policy.state_dict()) == list(model.policy.state_dict())
 
 
 def test_hsac_layer_norm_reaches_both_levels_critics_and_survives_save_load(tmp_path):
@@ -87,6 +90,8 @@ def test_hsac_layer_norm_reaches_both_levels_critics_and_survives_save_load(tmp_
         assert th.equal(p, q), name
     manager_only = HierarchicalSAC("MlpPolicy", ENV_ID, policy_kwargs=tiny(manager_net_kwargs=dict(layer_norm=True)), **kwargs)
     assert _layer_norms(manager_only.policy.manager.critic) and not _layer_norms(manager_only.policy.worker.critic)
+    with pytest.raises(ValueError, match="layer_norm"):  # a normed worker does not fit a plain one
+        manager_only.load_worker(tmp_path / "hsac.zip")
 
 
 def test_a_worker_without_a_layer_norm_critic_refuses_it_and_says_how_to_norm_the_manager():

@@ -125,7 +125,7 @@ def copy_worker(model: Any, source: Any) -> bool:
         raise ValueError(
             f"load_worker: {weights.source}'s worker has other networks than this model's (missing {missing[:4]}, "
             f"unexpected {extra[:4]}): a SAC worker goes into HierarchicalSAC, a DDPG one into HierarchicalDDPG, with as many "
-            "layers (net_arch)"
+            "layers (net_arch) and the same policy_kwargs['layer_norm']"
         )
     shapes = [
         (k, tuple(v.shape), tuple(weights.networks[k].shape))

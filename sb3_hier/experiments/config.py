@@ -357,12 +357,12 @@ def resolve(algo: str, hyperparams: Mapping[str, Any], action_dim: int | None = 
     return hp, run
 
 
-def policy_for(algo: str, policy: Any, model_kwargs: Mapping[str, Any]) -> Any:
+def policy_for(algo: str, policy: Any, model_kwargs: dict[str, Any]) -> Any:
     """The policy a config's ``policy`` names, with the LayerNorm critic where ``policy_kwargs`` asks for one.
 
     SB3's flat ``SACPolicy`` takes no ``layer_norm``; for ``--algo sac`` a ``layer_norm`` in ``policy_kwargs`` selects
     :class:`~sb3_hier.common.critics.LayerNormSACPolicy` (``MultiInputPolicy``: with SB3's ``CombinedExtractor``). The
-    hierarchies take it in their own policy kwargs.
+    hierarchies take it in their own policy kwargs. Sets ``features_extractor_class`` in ``model_kwargs`` for the latter.
 
     :raises ConfigError: ``layer_norm`` for DDPG, or beside a policy other than ``MlpPolicy`` / ``MultiInputPolicy``.
     """
@@ -373,6 +373,6 @@ def policy_for(algo: str, policy: Any, model_kwargs: Mapping[str, Any]) -> Any:
     if policy == "MlpPolicy":
         return LayerNormSACPolicy
     if policy == "MultiInputPolicy":
-        model_kwargs["policy_kwargs"].setdefault("features_extractor_class", CombinedExtractor)  # type: ignore[index]
+        model_kwargs["policy_kwargs"].setdefault("features_extractor_class", CombinedExtractor)
         return LayerNormSACPolicy
     raise ConfigError(f"policy_kwargs['layer_norm'] with policy={policy!r}: only MlpPolicy or MultiInputPolicy")
