@@ -46,7 +46,7 @@ def test_zoo_entry_builds_and_trains(path, env_id):
         model_kwargs["manager_kwargs"] = {**(model_kwargs.get("manager_kwargs") or {}), "batch_size": 2, "buffer_size": 100}
         if model_kwargs.get("goal_range", "auto") == "auto" and getattr(env.unwrapped, "goal_spec", None) is None:
             model_kwargs["goal_range"] = 1.0  # an inferred range needs a 500-step warm-up; the entry's own is used elsewhere
-    model = cfg.ALGOS[algo](run["policy"], env, seed=0, **model_kwargs)
+    model = cfg.ALGOS[algo](cfg.policy_for(algo, run["policy"], model_kwargs), env, seed=0, **model_kwargs)
     callbacks = []
     settings = DemoSettings.from_value(run["demonstrations"])
     if settings is not None:  # one recorded expert episode stands in for the entry's demonstrations

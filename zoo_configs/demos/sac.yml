@@ -19,8 +19,11 @@ sb3_hier/PandaStack-v0:
   <<: *default
   env_kwargs: "dict(controller='OSC_POSITION', horizon=150)"
 
+# LayerNorm critics (LayerNormSACPolicy): with plain critics alpha and the critic ran away on 1 of 3 seeds (0 % there,
+# 94 / 96 % on the others); with the norm 98 / 98 / 100 % of 50 final episodes at 100k, 90 % by 10k-20k.
 sb3_hier/PandaPickPlace-v0:
   <<: *default
+  policy_kwargs: "dict(net_arch=[256, 256], layer_norm=True)"
   env_kwargs: "dict(controller='OSC_POSITION', horizon=100)"
 
 # Lift under the seed paper's joint-torque control (JOINT_TORQUE: 7 joint torques + gripper, the setting of its

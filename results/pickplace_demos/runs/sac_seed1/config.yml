@@ -8,7 +8,8 @@ env_kwargs:
   horizon: 100
 policy: MlpPolicy
 config_file: zoo_configs/demos/sac.yml
-overrides: {}
+overrides:
+  policy_kwargs: dict(net_arch=[256, 256], layer_norm=True)
 hyperparams:
   learning_rate: 0.001
   batch_size: 256
@@ -21,6 +22,7 @@ hyperparams:
     net_arch:
     - 256
     - 256
+    layer_norm: true
 demonstrations:
   episodes: 100
   action_noise: 0.1

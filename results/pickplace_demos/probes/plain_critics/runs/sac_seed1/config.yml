@@ -1,6 +1,6 @@
 algo: sac
 env: sb3_hier/PandaPickPlace-v0
-seed: 2
+seed: 1
 timesteps: 100000
 n_envs: 1
 env_kwargs:
@@ -8,8 +8,7 @@ env_kwargs:
   horizon: 100
 policy: MlpPolicy
 config_file: zoo_configs/demos/sac.yml
-overrides:
-  policy_kwargs: dict(net_arch=[256, 256], layer_norm=True)
+overrides: {}
 hyperparams:
   learning_rate: 0.001
   batch_size: 256
@@ -22,7 +21,6 @@ hyperparams:
     net_arch:
     - 256
     - 256
-    layer_norm: true
 demonstrations:
   episodes: 100
   action_noise: 0.1
