@@ -3,8 +3,10 @@
 # worker's env reward removed (env_reward_weight 0), so that it can do the task only through the manager's sub-goals,
 # which therefore cover the hand (+-0.2 m) and the fingers (+-0.04 m) per c = 10 steps: without a finger sub-goal
 # nothing would pay the worker to grasp. Half of the worker's batch is relabelled with sub-goals it reached
-# (hindsight_fraction). Measured (100k, 3 seeds, docs/benchmarks.md): 54 / 32 / 0 % success, 0 % on every seed with
-# zero, random or frozen sub-goals; below the demos entry's 64 / 98 / 98 %, where the worker is also paid the env reward.
+# (hindsight_fraction). LayerNorm critics at both levels: with plain ones the manager's or the worker's critic ran
+# away on 1 of 3 seeds. Measured (100k, 3 seeds, docs/benchmarks.md): 72 / 78 / 68 % success (54 / 32 / 0 % with
+# plain critics), 0 % on every seed with zero, random or frozen sub-goals; below the demos entry's 64 / 98 / 98 %,
+# where the worker is also paid the env reward, and flat SAC's 98 / 98 / 100 %.
 # Read by `sb3-hier train --algo hsac --config zoo_configs/demos_subgoals/hsac.yml`.
 default: &default
   n_timesteps: !!float 1e5
@@ -33,7 +35,7 @@ default: &default
     bootstraps_through_termination: true
     env_reward_weight: 0.0
     hindsight_fraction: 0.5
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], layer_norm=True)"
   monitor_kwargs: "dict(info_keywords=('is_success',))"
   demonstrations: "dict(episodes=100, action_noise=0.1, demo_fraction=0.5, bc_weight=1.0, bc_q_filter=False, action_margin=0.02)"
 

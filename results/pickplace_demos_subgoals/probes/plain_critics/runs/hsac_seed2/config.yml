@@ -12,9 +12,12 @@ env_kwargs:
   - - gripper_qpos
     - 0.04
 policy: MlpPolicy
-config_file: zoo_configs/demos_subgoals/hsac.yml
+config_file: zoo_configs/demos/hsac.yml
 overrides:
-  policy_kwargs: dict(net_arch=[256, 256], layer_norm=True)
+  worker_kwargs:
+    bootstraps_through_termination: true
+    env_reward_weight: 0.0
+    hindsight_fraction: 0.5
 hyperparams:
   manager_period: 10
   learning_rate: 0.001
@@ -43,7 +46,6 @@ hyperparams:
     net_arch:
     - 256
     - 256
-    layer_norm: true
 demonstrations:
   episodes: 100
   action_noise: 0.1
