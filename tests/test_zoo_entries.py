@@ -11,6 +11,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 import yaml
 from gymnasium.wrappers import TimeLimit
 from stable_baselines3 import HerReplayBuffer
@@ -46,7 +47,11 @@ def test_zoo_entry_builds_and_trains(path, env_id):
         model_kwargs["manager_kwargs"] = {**(model_kwargs.get("manager_kwargs") or {}), "batch_size": 2, "buffer_size": 100}
         if model_kwargs.get("goal_range", "auto") == "auto" and getattr(env.unwrapped, "goal_spec", None) is None:
             model_kwargs["goal_range"] = 1.0  # an inferred range needs a 500-step warm-up; the entry's own is used elsewhere
+    layer_norm = bool((model_kwargs.get("policy_kwargs") or {}).get("layer_norm"))  # read before the model sees it
     model = cfg.ALGOS[algo](cfg.policy_for(algo, run["policy"], model_kwargs), env, seed=0, **model_kwargs)
+    if layer_norm:  # the entry's LayerNorm reaches every critic
+        levels = [model.policy.manager, model.policy.worker] if algo.startswith("h") else [model.policy]
+        assert all(any(isinstance(m, th.nn.LayerNorm) for m in level.critic.modules()) for level in levels)
     callbacks = []
     settings = DemoSettings.from_value(run["demonstrations"])
     if settings is not None:  # one recorded expert episode stands in for the entry's demonstrations

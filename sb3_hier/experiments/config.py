@@ -362,7 +362,8 @@ def policy_for(algo: str, policy: Any, model_kwargs: dict[str, Any]) -> Any:
 
     SB3's flat ``SACPolicy`` takes no ``layer_norm``; for ``--algo sac`` a ``layer_norm`` in ``policy_kwargs`` selects
     :class:`~sb3_hier.common.critics.LayerNormSACPolicy` (``MultiInputPolicy``: with SB3's ``CombinedExtractor``). The
-    hierarchies take it in their own policy kwargs. Sets ``features_extractor_class`` in ``model_kwargs`` for the latter.
+    hierarchies take it in their own policy kwargs. For ``MultiInputPolicy`` it sets ``features_extractor_class`` in
+    ``model_kwargs["policy_kwargs"]`` (unless given).
 
     :raises ConfigError: ``layer_norm`` for DDPG, or beside a policy other than ``MlpPolicy`` / ``MultiInputPolicy``.
     """
