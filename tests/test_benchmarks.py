@@ -682,3 +682,21 @@ def test_manipulation_robustness_runs_the_chosen_perturbations_each_into_its_own
             assert _option(args, flag) == values, (name, flag, args)
         assert _option(args, "--episodes") == ["7"], (name, args)
         assert ("--expert" in args) == (name != "hand_manager_frozen"), (name, args)
+
+
+def test_manipulation_robustness_evaluates_the_runs_of_the_configs_folder_it_is_given(tmp_path):
+    # CONFIGS=demos_subgoals must read the runs manipulation_demos.sh trained with that CONFIGS and write beside its
+    # results, not into (and over) the demos entry's tables
+    calls, run_root = _dry_run(REPRODUCE / "manipulation_robustness.sh", tmp_path,
+                               {"PERTURBATIONS": "hand hand_manager_frozen", "CONFIGS": "demos_subgoals"})  # fmt: skip
+    robustness = [args for program, *args in calls if program == "sb3-hier" and args[0] == "robustness"]
+    assert [(args[1], _option(args, "--out")) for args in robustness] == [
+        (str(run_root / "pickplace_demos_subgoals"), ["results/pickplace_demos_subgoals/robustness/hand"]),
+        (str(run_root / "pickplace_demos_subgoals/hsac"), ["results/pickplace_demos_subgoals/robustness/hand_manager_frozen"]),
+    ]
+
+
+def test_manipulation_robustness_refuses_a_configs_folder_that_does_not_exist(tmp_path):
+    result = _run_without_the_venv("manipulation_robustness.sh", ["pickplace"], tmp_path / "runs", CONFIGS="demo_subgoals")
+    assert result.returncode == 2
+    assert "CONFIGS=demo_subgoals: zoo_configs/demo_subgoals does not exist" in result.stderr

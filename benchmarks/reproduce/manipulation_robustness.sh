@@ -13,9 +13,12 @@
 #   by U(0.5, 1.5) per episode.
 # Every sweep stops at the first level where the best learned policy is below 20 %. Pushes: probability 0.1 per step,
 # 5 control steps, a random direction (ForceDisturbance's defaults, as in Table 2; on the cube, in the plane). The cells are cached in each run's
-# robustness.json, so running the script again only evaluates what is missing. Seed paper: 10M steps x 5 seeds.
+# robustness.json, so running the script again only evaluates what is missing. CONFIGS=demos_subgoals evaluates the
+# models manipulation_demos.sh trained with that CONFIGS (runs/TASK_demos_subgoals, into
+# results/TASK_demos_subgoals/robustness). Seed paper: 10M steps x 5 seeds.
 # Usage: bash benchmarks/reproduce/manipulation_robustness.sh TASK   (stack | pickplace | lift_torque; RUN_ROOT=...,
-#        EPISODES=50, PERTURBATIONS="hand hand_manager_frozen object noise friction", a subset runs only those)
+#        EPISODES=50, PERTURBATIONS="hand hand_manager_frozen object noise friction", a subset runs only those,
+#        CONFIGS=demos)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN_ROOT=${RUN_ROOT:-runs}
@@ -24,8 +27,12 @@ case ${1:-} in
   stack | pickplace | lift_torque) ;;
   *) echo "usage: $0 stack|pickplace|lift_torque" >&2; exit 2 ;;
 esac
-RUNS=$RUN_ROOT/$1_demos
-OUT=results/$1_demos/robustness
+CONFIGS=${CONFIGS:-demos}
+if [ ! -d "zoo_configs/$CONFIGS" ]; then
+  echo "CONFIGS=$CONFIGS: zoo_configs/$CONFIGS does not exist (the folder manipulation_demos.sh trained from)" >&2; exit 2
+fi
+RUNS=$RUN_ROOT/$1_$CONFIGS
+OUT=results/$1_$CONFIGS/robustness
 PERTURBATIONS=${PERTURBATIONS:-hand hand_manager_frozen object noise friction}
 for p in $PERTURBATIONS; do  # refuse a misspelt name before anything runs
   case $p in
