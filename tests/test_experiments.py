@@ -502,6 +502,19 @@ def test_robustness_markdown_gives_no_interval_for_one_seed():
     assert "50.0 ± 10.0" in two
 
 
+@pytest.mark.parametrize("modes, note", [
+    (["deterministic"], None),
+    (["stochastic"], "runs act stochastically, the expert row is deterministic"),
+    (["deterministic", "stochastic"], "the (stochastic) rows sample their actions; the other rows and the expert row act "
+                                      "deterministically"),
+])  # fmt: skip
+def test_robustness_note_says_which_rows_sample_their_actions(modes, note):
+    # with deterministic rows beside the sampled ones, "runs act stochastically" would misdescribe the unmarked rows
+    from sb3_hier.experiments.robustness import action_mode_note
+
+    assert action_mode_note([(m, manager) for m in modes for manager in ("replan", "frozen")]) == note
+
+
 def test_robustness_markdown_orders_columns_and_puts_the_expert_last():
     from sb3_hier.experiments.robustness import aggregate, markdown_table
 

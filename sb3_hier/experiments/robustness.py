@@ -160,6 +160,18 @@ class _Evaluator:
         return out
 
 
+def action_mode_note(settings: Sequence[Setting]) -> str | None:
+    """How the rows act, for a table that has an expert row: None when every run acts deterministically, as the
+    expert does; otherwise which rows sample their actions (all of them, or those marked ``(stochastic)`` beside
+    deterministic ones)."""
+    sampled = [m != ACTION_MODES[0] for m, _ in settings]
+    if not any(sampled):
+        return None
+    if all(sampled):
+        return f"runs act stochastically, the {EXPERT} row is deterministic"
+    return f"the (stochastic) rows sample their actions; the other rows and the {EXPERT} row act deterministically"
+
+
 def _settings(modes: Sequence[str], managers: Sequence[str]) -> list[Setting]:
     return [(m, g) for m in modes for g in managers]
 
@@ -485,8 +497,8 @@ def robustness(
 
     swept, stops = sweep_all(list(envs), sweeps, bodies, level_rows, fraction, verbose, directions)
     rows += swept
-    if expert and any(m != ACTION_MODES[0] for m, _ in settings):
-        notes.append(f"runs act stochastically, the {EXPERT} row is deterministic")
+    if expert and (note := action_mode_note(settings)):
+        notes.append(note)
     for n in notes:
         print(f"robustness: {n}", flush=True)
     return _write(_unique(rows), out, notes, stops)
