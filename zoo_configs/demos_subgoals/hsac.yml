@@ -5,8 +5,8 @@
 # nothing would pay the worker to grasp. Half of the worker's batch is relabelled with sub-goals it reached
 # (hindsight_fraction). LayerNorm critics at both levels: with plain ones the manager's or the worker's critic ran
 # away on 1 of 3 seeds. Measured (100k, 3 seeds, docs/benchmarks.md): 72 / 78 / 68 % success (54 / 32 / 0 % with
-# plain critics), 0 % on every seed with zero, random or frozen sub-goals; below the demos entry's 64 / 98 / 98 %,
-# where the worker is also paid the env reward, and flat SAC's 98 / 98 / 100 %.
+# plain critics; 82 / 70 / 78 % resumed to 200k), 0 % on every seed with zero, random or frozen sub-goals; below the
+# demos entry's 64 / 98 / 98 %, where the worker is also paid the env reward, and flat SAC's 98 / 98 / 100 %.
 # Read by `sb3-hier train --algo hsac --config zoo_configs/demos_subgoals/hsac.yml`.
 default: &default
   n_timesteps: !!float 1e5
