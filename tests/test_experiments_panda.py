@@ -79,6 +79,17 @@ def test_robustness_noise_friction_columns_and_expert_row_on_panda(reach_run, tm
     assert "expert" in {a["algo"] for a in res["aggregate"]}
 
 
+def test_robustness_table_with_both_action_modes_says_which_rows_sample(reach_run, tmp_path):
+    # the note under the table comes from the modes actually evaluated: deterministic and sampled rows beside the expert
+    run = tmp_path / "run"  # a copy, so that the cache of reach_run stays as the tests above expect
+    shutil.copytree(reach_run, run)
+    res = robustness([run], tmp_path / "rob", forces=[0], episodes=1, expert=True, modes=["deterministic", "stochastic"])
+    note = "the (stochastic) rows sample their actions; the other rows and the expert row act deterministically"
+    assert res["notes"] == [note] and f"Note: {note}" in res["markdown"]
+    assert {(r["algo"], r["mode"]) for r in res["rows"]} == {("sac", "deterministic"), ("sac", "stochastic"),
+                                                               ("expert", "deterministic")}  # fmt: skip
+
+
 def test_robustness_has_an_expert_row_for_joint_torque(tmp_path):
     run = tmp_path / "jt"
     train("sac", ENV, run, timesteps=20, hparams=["policy_kwargs=dict(net_arch=[16])", "learning_starts=10", "batch_size=8"],
