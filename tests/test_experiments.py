@@ -502,17 +502,23 @@ def test_robustness_markdown_gives_no_interval_for_one_seed():
     assert "50.0 ± 10.0" in two
 
 
+WORKER_NOTE = " (a stochastic worker: the worker's actions only, under the manager's deterministic sub-goals)"
+
+
 @pytest.mark.parametrize("modes, note", [
     (["deterministic"], None),
     (["stochastic"], "runs act stochastically, the expert row is deterministic"),
     (["deterministic", "stochastic"], "the (stochastic) rows sample their actions; the other rows and the expert row act "
                                       "deterministically"),
+    (["deterministic", "stochastic-worker"], f"the (stochastic worker) rows sample their actions{WORKER_NOTE}; the other "
+                                             "rows and the expert row act deterministically"),
+    (["stochastic-worker", "stochastic"], f"runs act stochastically{WORKER_NOTE}, the expert row is deterministic"),
 ])  # fmt: skip
 def test_robustness_note_says_which_rows_sample_their_actions(modes, note):
     # with deterministic rows beside the sampled ones, "runs act stochastically" would misdescribe the unmarked rows
     from sb3_hier.experiments.robustness import action_mode_note
 
-    assert action_mode_note([(m, manager) for m in modes for manager in ("replan", "frozen")]) == note
+    assert action_mode_note([m for m in modes for _ in ("replan", "frozen")]) == note
 
 
 def test_robustness_markdown_orders_columns_and_puts_the_expert_last():

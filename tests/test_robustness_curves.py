@@ -107,7 +107,7 @@ def fake_runs(tmp_path, monkeypatch):
     calls = []
 
     def fake_evaluate(run_dir, episodes, forces, noise, friction, seed, deterministic, env_kwargs, model, force_kwargs,
-                      manager):  # fmt: skip
+                      manager, manager_deterministic):  # fmt: skip
         meta = json.loads((Path(run_dir) / "run.json").read_text())
         calls.append((Path(run_dir).name, noise, tuple(forces)))
         success = [max(0.0, 1 - noise / BREAK[(meta["algo"], meta["seed"])]) * (1 - f / 100) for f in forces]
@@ -206,7 +206,7 @@ def test_horizontal_pushes_are_their_own_columns_sweep_and_cache_keys(fake_runs,
     seen = []
 
     def fake_evaluate(run_dir, episodes, forces, noise, friction, seed, deterministic, env_kwargs, model, force_kwargs,
-                      manager):  # fmt: skip
+                      manager, manager_deterministic):  # fmt: skip
         seen.append(force_kwargs)
         harm = 40.0 if (force_kwargs or {}).get("directions") == "horizontal" else 10.0  # in-plane pushes hurt less
         return [{"force": f, "noise": noise, "friction": "", "deterministic": deterministic, "episodes": episodes,
@@ -402,6 +402,60 @@ def test_frozen_manager_keeps_the_first_goal_as_the_ablation_does(umaze_runs, mo
     assert by_manager["frozen"]["mean_return"] == pytest.approx(ablation["held"]["mean_return"])
     assert by_manager["replan"]["mean_return"] == pytest.approx(ablation["manager"]["mean_return"])
     assert by_manager["frozen"]["mean_return"] != pytest.approx(by_manager["replan"]["mean_return"])
+
+
+def test_stochastic_worker_mode_samples_the_worker_under_deterministic_subgoals(umaze_runs, monkeypatch):
+    # the paper's compliance argument is about the worker: its sampling must be measured apart from sampled sub-goals
+    run = umaze_runs / "hsac_0"
+    model, _ = load_model(run)
+    asked = []
+    own = model.policy.manager_goal
+
+    def spy(obs, deterministic=False):
+        asked.append(deterministic)
+        return own(obs, deterministic)
+
+    monkeypatch.setattr(model.policy, "manager_goal", spy)
+    rows = {}
+    for mode in ("stochastic-worker", "deterministic", "stochastic"):
+        asked.clear()
+        (rows[mode],) = rob.evaluate_runs([run], forces=[0], episodes=2, modes=(mode,), models={run: model}, use_cache=False)
+        rows[mode]["manager_modes"] = set(asked)
+    assert rows["stochastic-worker"]["manager_modes"] == {True} == rows["deterministic"]["manager_modes"]
+    assert rows["stochastic"]["manager_modes"] == {False}
+    # the same deterministic sub-goal policy, a sampling worker: the episodes differ from the deterministic ones
+    assert rows["stochastic-worker"]["mean_return"] != pytest.approx(rows["deterministic"]["mean_return"])
+    assert rows["stochastic-worker"]["mode"] == "stochastic-worker"
+
+
+@pytest.mark.parametrize("algo, evaluated", [
+    ("hsac", ("deterministic", "stochastic", "stochastic-worker")),
+    ("hddpg", ("deterministic", "stochastic", "deterministic")),  # its manager samples, its DDPG worker does not
+    ("sac", ("deterministic", "stochastic", "stochastic")),  # a flat policy is its own worker
+    ("ddpg", ("deterministic", "deterministic", "deterministic")),
+])  # fmt: skip
+def test_each_algorithm_is_evaluated_in_the_modes_its_policy_has(algo, evaluated):
+    from sb3_hier.experiments.robustness import _own_setting
+
+    asked = ("deterministic", "stochastic", "stochastic-worker")
+    assert tuple(_own_setting((m, "replan"), algo)[0] for m in asked) == evaluated
+
+
+def test_stochastic_worker_mode_is_stochastic_for_flat_runs_and_cached_apart(umaze_runs, tmp_path):
+    argv = ["robustness", str(umaze_runs), "--force", "0", "--episodes", "2", "--modes", "stochastic", "stochastic-worker",
+            "--expert", "--out", str(tmp_path / "rob")]  # fmt: skip
+    assert main(argv) == 0
+    rows = _csv(tmp_path / "rob" / "robustness_runs.csv")
+    settings = {(r["algo"], r["mode"]) for r in rows if r["algo"] != "expert"}
+    # SAC's policy is its worker: one sampled row, not a duplicate labelled by a manager it does not have
+    assert settings == {("hsac", "stochastic"), ("hsac", "stochastic-worker"), ("sac", "stochastic"),
+                        ("ddpg", "deterministic")}  # fmt: skip
+    keys = set(json.loads((umaze_runs / "hsac_0" / "robustness.json").read_text()))
+    assert "force=0.0|episodes=2|seed=10000|deterministic=False|manager_deterministic=True" in keys
+    assert "force=0.0|episodes=2|seed=10000|deterministic=False" in keys
+    md = (tmp_path / "rob" / "robustness.md").read_text()
+    assert "| hsac (stochastic worker) |" in md and "| sac (stochastic) |" in md
+    assert "the (stochastic) and (stochastic worker) rows sample their actions" in md
 
 
 def test_modes_and_managers_give_rows_flat_runs_only_replan_ddpg_only_deterministic(umaze_runs, tmp_path, capsys):

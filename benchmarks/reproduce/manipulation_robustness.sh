@@ -4,8 +4,8 @@
 # seed paper's Table 2 setting), to the breaking point, 50 seeded episodes per cell, the scripted
 # expert as the reference row, one command per perturbation, into results/<task>_demos/robustness/<perturbation>:
 # * hand: pushes on the end-effector, the Reach protocol (the paper's 0/5/10/15 N, then 20 N steps up to 120 N),
-#   deterministic and sampled actions, and the HSAC workers under their re-planning manager and under the manager
-#   frozen after its first decision;
+#   deterministic and sampled actions (both levels, and the HSAC worker alone under deterministic sub-goals), and the
+#   HSAC workers under their re-planning manager and under the manager frozen after its first decision;
 # * object: pushes on the cube in the horizontal plane (0.07 kg, 0.69 N of weight: a push with an upward part lifts
 #   it by itself, which counts as success), 0.25 N steps up to 2 N, both action modes;
 # * noise: Gaussian sensor noise on every observation entry, σ 0.005, then 0.01 steps up to 0.1;
@@ -46,7 +46,8 @@ common=("${each[@]}" --until-below 0.2)  # the sweeps
 wanted() { [[ " $PERTURBATIONS " == *" $1 "* ]]; }
 hand=(--push-body hand --force 0 5 10 15 --force-step 20 --max-force 120)
 if wanted hand; then
-  sb3-hier robustness "$RUNS" "${hand[@]}" --modes deterministic stochastic --expert "${common[@]}" --out "$OUT/hand"
+  sb3-hier robustness "$RUNS" "${hand[@]}" --modes deterministic stochastic stochastic-worker --expert "${common[@]}" \
+    --out "$OUT/hand"
 fi
 if wanted hand_manager_frozen; then
   sb3-hier robustness "$RUNS/hsac" "${hand[@]}" --manager replan frozen "${common[@]}" --out "$OUT/hand_manager_frozen"

@@ -326,8 +326,9 @@ def add_commands(sub: Any) -> None:
                    "x-y plane: slides the object instead of lifting it); each gives a force column (and sweep) per "
                    "body")  # fmt: skip
     r.add_argument("--modes", nargs="+", default=None, metavar="MODE",
-                   help="action modes, deterministic and/or stochastic (default: deterministic); ddpg runs are "
-                   "evaluated deterministically, their policy does not sample")  # fmt: skip
+                   help="action modes, deterministic, stochastic (both levels sample) and/or stochastic-worker (hsac: "
+                   "the worker samples under the manager's deterministic sub-goals; flat runs: stochastic) (default: "
+                   "deterministic); ddpg runs are evaluated deterministically, their policy does not sample")  # fmt: skip
     r.add_argument("--manager", nargs="+", default=["replan"], metavar="SETTING",
                    help="hsac/hddpg: replan (default, the manager decides every manager period) and/or frozen (the "
                    "episode's first sub-goal is kept); flat runs are evaluated as replan")  # fmt: skip

@@ -109,6 +109,7 @@ def evaluate(
     force_kwargs: dict[str, Any] | None = None,
     model: BaseAlgorithm | None = None,
     manager: str = "replan",
+    manager_deterministic: bool | None = None,
 ) -> list[dict[str, Any]]:
     """Evaluate a checkpoint at every force level (same seeded episodes at each level).
 
@@ -127,6 +128,8 @@ def evaluate(
     :param manager: hierarchical models: ``"replan"`` (the manager decides every ``manager_period`` steps, the policy
         as trained) or ``"frozen"`` (the manager decides once, at the episode start, and the worker pursues that target
         s_0 + g_0 to the end: the ``"held"`` mode of :func:`~sb3_hier.common.ablation.manager_ablation`).
+    :param manager_deterministic: hierarchical models: the manager's mode where it differs from ``deterministic``
+        (``deterministic=False, manager_deterministic=True``: a sampling worker under deterministic sub-goals).
     :return: one row per force level (``RESULT_COLUMNS``).
     :raises ConfigError: on an unknown env id or algorithm, when the env is unknown for a bare zip, or for
         ``manager="frozen"`` on a flat model.
@@ -147,7 +150,8 @@ def evaluate(
         try:
             # a fresh one per level: the frozen goal and the episode count start anew on the same seeded episodes
             actor = model if manager == "replan" else _frozen_manager(model, path, seed)
-            res = evaluate_success(actor, e, episodes, seed=seed, deterministic=deterministic)
+            res = evaluate_success(actor, e, episodes, seed=seed, deterministic=deterministic,
+                                   manager_deterministic=manager_deterministic)  # fmt: skip
         finally:
             e.close()
         rows.append(

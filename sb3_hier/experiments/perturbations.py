@@ -121,7 +121,8 @@ class Perturbation:
             return round(max(1.0 - self.friction[0], self.friction[1] - 1.0, 0.0), 10)
         return self.force or self.noise
 
-    def key(self, episodes: int, seed: int, deterministic: bool, manager: str = MANAGER_SETTINGS[0]) -> str:
+    def key(self, episodes: int, seed: int, deterministic: bool, manager: str = MANAGER_SETTINGS[0],
+            manager_deterministic: bool | None = None) -> str:  # fmt: skip
         """The cache key in ``robustness.json`` (unchanged from the force-only format for a force-only column on the
         hand with the manager re-planning).
 
@@ -129,6 +130,7 @@ class Perturbation:
         :param seed: seed of the first episode.
         :param deterministic: deterministic actions.
         :param manager: ``"replan"`` or ``"frozen"``.
+        :param manager_deterministic: the manager's mode where it differs from ``deterministic`` (None: the same).
         """
         key = f"force={self.force}|episodes={episodes}|seed={seed}|deterministic={deterministic}"
         if self.noise:
@@ -141,6 +143,8 @@ class Perturbation:
             key += f"|directions={self.directions}"
         if manager != MANAGER_SETTINGS[0]:
             key += f"|manager={manager}"
+        if manager_deterministic is not None:
+            key += f"|manager_deterministic={manager_deterministic}"
         return key
 
     def fields(self) -> dict[str, Any]:
@@ -189,11 +193,12 @@ def _check_choices(flag: str, values: Sequence[str] | str, allowed: Sequence[str
 def check_modes(modes: Sequence[str] | str | None, deterministic: bool = True) -> tuple[str, ...]:
     """The action modes to evaluate: ``modes``, or that of ``deterministic`` when None.
 
-    :raises ValueError: naming ``--modes`` on anything but ``deterministic`` / ``stochastic``.
+    :raises ValueError: naming ``--modes`` on anything but ``deterministic`` / ``stochastic`` /
+        ``stochastic-worker``.
     """
     if modes is None:
         return (ACTION_MODES[0] if deterministic else ACTION_MODES[1],)
-    return _check_choices("--modes", modes, ACTION_MODES, "deterministic or sampled actions")
+    return _check_choices("--modes", modes, ACTION_MODES, "deterministic actions, sampled ones, or a sampling worker")
 
 
 def check_directions(directions: Sequence[str] | str) -> tuple[str, ...]:

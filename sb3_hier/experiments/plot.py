@@ -182,7 +182,8 @@ def read_csv(path: str | Path) -> list[dict[str, Any]]:
 
 #: line style per (action mode, manager): the colour is the algorithm's, so one algorithm's settings read as a family
 _SETTING_STYLES = {("deterministic", "replan"): "-", ("stochastic", "replan"): ":", ("deterministic", "frozen"): "-.",
-                   ("stochastic", "frozen"): (0, (1, 1, 4, 1))}  # fmt: skip
+                   ("stochastic", "frozen"): (0, (1, 1, 4, 1)), ("stochastic-worker", "replan"): (0, (5, 2)),
+                   ("stochastic-worker", "frozen"): (0, (5, 2, 1, 2, 1, 2))}  # fmt: skip
 
 
 def _robustness_curves(agg: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], dict[tuple[str, str, str], list]]:

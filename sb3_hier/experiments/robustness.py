@@ -46,6 +46,7 @@ from sb3_hier.experiments.robustness_curves import (
     EXPERT,
     MANAGER_SETTINGS,
     SweepStop,
+    action_flags,
     check_sweeps,
     parse_force_dimension,
     setting_label,
@@ -123,27 +124,25 @@ class _Evaluator:
         for c, (mode, manager) in missing:  # one env per wrapper set and setting, every force level on it
             groups[(c.noise, c.friction, c.body, c.directions, mode, manager)].append(c)
         for (noise, friction, _, _, mode, manager), group in groups.items():
-            deterministic = mode == ACTION_MODES[0]
+            deterministic, manager_deterministic = action_flags(mode)
             new = evaluate(run_dir, episodes=self.episodes, forces=[c.force for c in group], noise=noise, friction=friction,
                            seed=self.seed, deterministic=deterministic, env_kwargs=self.env_kwargs,
                            model=self.models[run_dir], force_kwargs=group[0].force_kwargs(),
-                           manager=manager)  # fmt: skip
+                           manager=manager, manager_deterministic=manager_deterministic)  # fmt: skip
             for c, r in zip(group, new):
-                cache[c.key(self.episodes, self.seed, deterministic, manager)] = r
+                cache[c.key(self.episodes, self.seed, deterministic, manager, manager_deterministic)] = r
 
     def rows(self, runs: Sequence[str | Path], cells: Sequence[Perturbation], settings: Sequence[Setting]) -> list[dict]:
         """Rows with :data:`RUN_COLUMNS` of every run under ``runs``, in every cell and setting (flat runs: only the
-        ``replan`` settings, they have no manager to freeze; DDPG/TD3 runs: only the deterministic ones, their policy
-        does not sample)."""
+        ``replan`` settings, they have no manager to freeze, and ``stochastic`` for ``stochastic-worker``, their
+        policy is the worker; DDPG/TD3 runs: only the deterministic ones, their policy does not sample; HDDPG:
+        ``deterministic`` for ``stochastic-worker``, its worker does not sample)."""
         out = []
         for run_dir in find_runs(runs):
             meta = read_run(run_dir)
             cache = self._cache(run_dir, meta)
-            hierarchical, fixed = _is_hierarchical(meta["algo"]), _acts_deterministically(meta["algo"])
-            own = list(dict.fromkeys(
-                (ACTION_MODES[0] if fixed else m, g if hierarchical else MANAGER_SETTINGS[0]) for m, g in settings
-            ))  # fmt: skip
-            keys = {(c, s): c.key(self.episodes, self.seed, s[0] == ACTION_MODES[0], s[1]) for s in own for c in cells}
+            own = list(dict.fromkeys(_own_setting(s, meta["algo"]) for s in settings))
+            keys = {(c, s): c.key(self.episodes, self.seed, *_key_flags(s)) for s in own for c in cells}
             missing = [cs for cs, k in keys.items() if k not in cache]
             if missing:
                 self._measure(run_dir, missing, cache)
@@ -160,16 +159,38 @@ class _Evaluator:
         return out
 
 
-def action_mode_note(settings: Sequence[Setting]) -> str | None:
-    """How the rows act, for a table that has an expert row: None when every run acts deterministically, as the
-    expert does; otherwise which rows sample their actions (all of them, or those marked ``(stochastic)`` beside
-    deterministic ones)."""
-    sampled = [m != ACTION_MODES[0] for m, _ in settings]
-    if not any(sampled):
+def _own_setting(setting: Setting, algo: str) -> Setting:
+    """The setting a run of ``algo`` is evaluated in when a table asks for ``setting`` (see :meth:`_Evaluator.rows`)."""
+    from sb3_hier.hddpg import HierarchicalDDPG
+
+    mode, manager = setting
+    hierarchical, deterministic_worker = _is_hierarchical(algo), issubclass(cfg.ALGOS.get(algo, object), HierarchicalDDPG)
+    if _acts_deterministically(algo) or (mode == "stochastic-worker" and deterministic_worker):
+        mode = ACTION_MODES[0]  # nothing samples: DDPG, and HDDPG's worker under a deterministic manager
+    elif not hierarchical and mode == "stochastic-worker":
+        mode = "stochastic"  # a flat policy is its own worker
+    return mode, manager if hierarchical else MANAGER_SETTINGS[0]
+
+
+def _key_flags(setting: Setting) -> tuple[bool, str, bool | None]:
+    """``(deterministic, manager, manager_deterministic)`` of a setting, as :meth:`Perturbation.key` takes them."""
+    deterministic, manager_deterministic = action_flags(setting[0])
+    return deterministic, setting[1], manager_deterministic
+
+
+def action_mode_note(modes: Sequence[str]) -> str | None:
+    """How the rows act, for a table that has an expert row, from the action modes of its runs' rows: None when every
+    run acts deterministically, as the expert does; otherwise which rows sample their actions (all of them, or those
+    marked ``(stochastic)`` / ``(stochastic worker)`` beside deterministic ones)."""
+    present = set(modes)
+    worker = "stochastic-worker" in present
+    if present <= {ACTION_MODES[0]}:
         return None
-    if all(sampled):
-        return f"runs act stochastically, the {EXPERT} row is deterministic"
-    return f"the (stochastic) rows sample their actions; the other rows and the {EXPERT} row act deterministically"
+    how = " (a stochastic worker: the worker's actions only, under the manager's deterministic sub-goals)" if worker else ""
+    if ACTION_MODES[0] not in present:
+        return f"runs act stochastically{how}, the {EXPERT} row is deterministic"
+    marks = " and ".join(f"({setting_label('', m).strip(' ()')})" for m in ACTION_MODES[1:] if m in present)
+    return f"the {marks} rows sample their actions{how}; the other rows and the {EXPERT} row act deterministically"
 
 
 def _settings(modes: Sequence[str], managers: Sequence[str]) -> list[Setting]:
@@ -497,7 +518,7 @@ def robustness(
 
     swept, stops = sweep_all(list(envs), sweeps, bodies, level_rows, fraction, verbose, directions)
     rows += swept
-    if expert and (note := action_mode_note(settings)):
+    if expert and (note := action_mode_note([r["mode"] for r in rows if r["algo"] != EXPERT])):
         notes.append(note)
     for n in notes:
         print(f"robustness: {n}", flush=True)

@@ -67,8 +67,10 @@ from sb3_hier.experiments.evaluate import MANAGERS, write_rows
 EXPERT = "expert"
 #: the unperturbed column's dimension, and that of a column combining perturbations (not on any curve)
 NONE, COMBINED = "none", "combined"
-#: action modes and manager settings, the first of each the default
-ACTION_MODES = ("deterministic", "stochastic")
+#: action modes and manager settings, the first of each the default; ``stochastic`` samples at both levels,
+#: ``stochastic-worker`` only the worker's actions under the manager's deterministic sub-goals (a hierarchy's compliance
+#: without sampled sub-goals; a flat policy has no manager, so for it the mode is ``stochastic``)
+ACTION_MODES = ("deterministic", "stochastic", "stochastic-worker")
 MANAGER_SETTINGS = MANAGERS
 
 HALF_RUN_COLUMNS = ["env", "algo", "seed", "run", "mode", "manager", "dimension", "unit", "unperturbed_success",
@@ -110,10 +112,16 @@ def dimension_label(dimension: str) -> str:
     return {"noise": "sensor-noise std", "friction": "friction reduction, 1 − scale"}.get(dimension, dimension)
 
 
+def action_flags(mode: str) -> tuple[bool, bool | None]:
+    """``(deterministic, manager_deterministic)`` of an action mode, as
+    :func:`~sb3_hier.common.evaluation.evaluate_success` takes them (None: the manager follows ``deterministic``)."""
+    return {"deterministic": (True, None), "stochastic": (False, None), "stochastic-worker": (False, True)}[mode]
+
+
 def setting_label(algo: str, mode: str = ACTION_MODES[0], manager: str = MANAGER_SETTINGS[0]) -> str:
-    """A row's name in tables and legends: ``hsac``, ``hsac (stochastic)``, ``hsac (frozen manager)``, … (the
-    defaults, deterministic actions and a re-planning manager, add nothing)."""
-    extra = [mode] if mode != ACTION_MODES[0] else []
+    """A row's name in tables and legends: ``hsac``, ``hsac (stochastic)``, ``hsac (stochastic worker)``,
+    ``hsac (frozen manager)``, … (the defaults, deterministic actions and a re-planning manager, add nothing)."""
+    extra = [mode.replace("-", " ")] if mode != ACTION_MODES[0] else []
     extra += [f"{manager} manager"] if manager != MANAGER_SETTINGS[0] else []
     return f"{algo} ({', '.join(extra)})" if extra else algo
 
@@ -513,6 +521,7 @@ __all__ = [
     "SUMMARY_COLUMNS",
     "Sweep",
     "SweepStop",
+    "action_flags",
     "best_success",
     "check_fraction",
     "check_sweeps",
