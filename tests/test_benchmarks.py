@@ -657,7 +657,8 @@ def test_manipulation_robustness_refuses_a_misspelt_perturbation_before_evaluati
 #: what each perturbation of manipulation_robustness.sh must evaluate: the runs it reads (below RUN_ROOT) and the
 #: options that make it that perturbation
 ROBUSTNESS_PERTURBATIONS = {
-    "hand": ("pickplace_demos", {"--push-body": ["hand"], "--max-force": ["120"], "--modes": ["deterministic", "stochastic"]}),
+    "hand": ("pickplace_demos", {"--push-body": ["hand"], "--max-force": ["120"],
+                                 "--modes": ["deterministic", "stochastic", "stochastic-worker"]}),
     "hand_manager_frozen": ("pickplace_demos/hsac", {"--push-body": ["hand"], "--manager": ["replan", "frozen"]}),
     "object": ("pickplace_demos", {"--push-body": ["object"], "--push-directions": ["horizontal"], "--max-force": ["2"]}),
     "noise": ("pickplace_demos", {"--force": ["0"], "--max-noise": ["0.1"]}),
