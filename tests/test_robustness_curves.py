@@ -379,17 +379,23 @@ def umaze_runs(tmp_path_factory):
     return root
 
 
-def test_frozen_manager_keeps_the_first_goal_as_the_ablation_does(umaze_runs, monkeypatch):
-    run = umaze_runs / "hsac_0"
+def _model_with_spied_manager(run, monkeypatch):
+    """The run's model, and the list each of its manager's decisions appends ``(batch size, deterministic)`` to."""
     model, _ = load_model(run)
     decisions = []
     own = model.policy.manager_goal
 
     def spy(obs, deterministic=False):
-        decisions.append(obs.shape[0])
+        decisions.append((obs.shape[0], deterministic))
         return own(obs, deterministic)
 
     monkeypatch.setattr(model.policy, "manager_goal", spy)
+    return model, decisions
+
+
+def test_frozen_manager_keeps_the_first_goal_as_the_ablation_does(umaze_runs, monkeypatch):
+    run = umaze_runs / "hsac_0"
+    model, decisions = _model_with_spied_manager(run, monkeypatch)
     episodes = 2
     rows = rob.evaluate_runs([run], forces=[0], episodes=episodes, managers=("replan", "frozen"), models={run: model},
                              use_cache=False)  # fmt: skip
@@ -407,20 +413,12 @@ def test_frozen_manager_keeps_the_first_goal_as_the_ablation_does(umaze_runs, mo
 def test_stochastic_worker_mode_samples_the_worker_under_deterministic_subgoals(umaze_runs, monkeypatch):
     # the paper's compliance argument is about the worker: its sampling must be measured apart from sampled sub-goals
     run = umaze_runs / "hsac_0"
-    model, _ = load_model(run)
-    asked = []
-    own = model.policy.manager_goal
-
-    def spy(obs, deterministic=False):
-        asked.append(deterministic)
-        return own(obs, deterministic)
-
-    monkeypatch.setattr(model.policy, "manager_goal", spy)
+    model, decisions = _model_with_spied_manager(run, monkeypatch)
     rows = {}
     for mode in ("stochastic-worker", "deterministic", "stochastic"):
-        asked.clear()
+        decisions.clear()
         (rows[mode],) = rob.evaluate_runs([run], forces=[0], episodes=2, modes=(mode,), models={run: model}, use_cache=False)
-        rows[mode]["manager_modes"] = set(asked)
+        rows[mode]["manager_modes"] = {deterministic for _, deterministic in decisions}
     assert rows["stochastic-worker"]["manager_modes"] == {True} == rows["deterministic"]["manager_modes"]
     assert rows["stochastic"]["manager_modes"] == {False}
     # the same deterministic sub-goal policy, a sampling worker: the episodes differ from the deterministic ones
