@@ -22,6 +22,8 @@ from sb3_hier.experiments.common import mean_ci
 from sb3_hier.experiments.evaluate import load_model
 from sb3_hier.experiments.plot import plot_robustness
 from sb3_hier.experiments.robustness_curves import (
+    ACTION_MODES,
+    MANAGER_SETTINGS,
     SUMMARY_COLUMNS,
     best_success,
     half_success,
@@ -424,6 +426,22 @@ def test_stochastic_worker_mode_samples_the_worker_under_deterministic_subgoals(
     # the same deterministic sub-goal policy, a sampling worker: the episodes differ from the deterministic ones
     assert rows["stochastic-worker"]["mean_return"] != pytest.approx(rows["deterministic"]["mean_return"])
     assert rows["stochastic-worker"]["mode"] == "stochastic-worker"
+
+
+def test_every_action_mode_and_manager_setting_has_a_line_style_of_its_own():
+    # a setting without one would fall back to the deterministic line and read as it in the figure
+    from sb3_hier.experiments.plot import _SETTING_STYLES
+
+    settings = [(m, g) for m in ACTION_MODES for g in MANAGER_SETTINGS]
+    assert set(_SETTING_STYLES) == set(settings)
+    assert len({str(_SETTING_STYLES[s]) for s in settings}) == len(settings)
+
+
+def test_a_flat_run_refuses_a_deterministic_manager_by_name(umaze_runs):
+    from sb3_hier.experiments.evaluate import evaluate
+
+    with pytest.raises(TypeError, match=r"manager_deterministic=True: SAC has no manager"):
+        evaluate(umaze_runs / "sac_0", episodes=1, forces=[0], deterministic=False, manager_deterministic=True)
 
 
 @pytest.mark.parametrize("algo, evaluated", [

@@ -134,6 +134,7 @@ def evaluate(
     :raises ConfigError: on an unknown env id or algorithm, when the env is unknown for a bare zip, or for
         ``manager="frozen"`` on a flat model.
     :raises ValueError: on a ``manager`` other than ``"replan"`` or ``"frozen"``.
+    :raises TypeError: for ``manager_deterministic`` on a flat model, which has no manager.
     """
     if manager not in MANAGERS:
         raise ValueError(f"manager={manager!r}: expected one of {', '.join(MANAGERS)}")

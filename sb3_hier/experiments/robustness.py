@@ -130,7 +130,13 @@ class _Evaluator:
                            model=self.models[run_dir], force_kwargs=group[0].force_kwargs(),
                            manager=manager, manager_deterministic=manager_deterministic)  # fmt: skip
             for c, r in zip(group, new):
-                cache[c.key(self.episodes, self.seed, deterministic, manager, manager_deterministic)] = r
+                cache[self._key(c, (mode, manager))] = r
+
+    def _key(self, cell: Perturbation, setting: Setting) -> str:
+        """The cache key of ``cell`` evaluated in ``setting``, the one key :meth:`rows` looks up and :meth:`_measure`
+        writes."""
+        deterministic, manager_deterministic = action_flags(setting[0])
+        return cell.key(self.episodes, self.seed, deterministic, setting[1], manager_deterministic)
 
     def rows(self, runs: Sequence[str | Path], cells: Sequence[Perturbation], settings: Sequence[Setting]) -> list[dict]:
         """Rows with :data:`RUN_COLUMNS` of every run under ``runs``, in every cell and setting (flat runs: only the
@@ -142,7 +148,7 @@ class _Evaluator:
             meta = read_run(run_dir)
             cache = self._cache(run_dir, meta)
             own = list(dict.fromkeys(_own_setting(s, meta["algo"]) for s in settings))
-            keys = {(c, s): c.key(self.episodes, self.seed, *_key_flags(s)) for s in own for c in cells}
+            keys = {(c, s): self._key(c, s) for s in own for c in cells}
             missing = [cs for cs, k in keys.items() if k not in cache]
             if missing:
                 self._measure(run_dir, missing, cache)
@@ -170,12 +176,6 @@ def _own_setting(setting: Setting, algo: str) -> Setting:
     elif not hierarchical and mode == "stochastic-worker":
         mode = "stochastic"  # a flat policy is its own worker
     return mode, manager if hierarchical else MANAGER_SETTINGS[0]
-
-
-def _key_flags(setting: Setting) -> tuple[bool, str, bool | None]:
-    """``(deterministic, manager, manager_deterministic)`` of a setting, as :meth:`Perturbation.key` takes them."""
-    deterministic, manager_deterministic = action_flags(setting[0])
-    return deterministic, setting[1], manager_deterministic
 
 
 def action_mode_note(modes: Sequence[str]) -> str | None:
