@@ -24,6 +24,7 @@ from sb3_hier.experiments.plot import plot_robustness
 from sb3_hier.experiments.robustness_curves import (
     ACTION_MODES,
     MANAGER_SETTINGS,
+    action_flags,
     SUMMARY_COLUMNS,
     best_success,
     half_success,
@@ -501,3 +502,55 @@ def test_modes_and_managers_give_rows_flat_runs_only_replan_ddpg_only_determinis
     assert "force=0.0|episodes=2|seed=10000|deterministic=False|manager=frozen" in keys
     assert "force=0.0|episodes=2|seed=10000|deterministic=True" in keys
     assert not any("manager" in k for k in json.loads((umaze_runs / "sac_0" / "robustness.json").read_text()))
+
+
+def test_evaluate_mode_reaches_the_evaluation_and_names_its_rows(umaze_runs, tmp_path, monkeypatch, capsys):
+    import sb3_hier.experiments.evaluate as ev
+    from sb3_hier.__main__ import build_parser
+
+    asked = []
+
+    def spy(model, env, n_episodes, seed, deterministic, manager_deterministic=None):
+        asked.append((deterministic, manager_deterministic))
+        return evaluate_success(model, env, n_episodes, seed=seed, deterministic=deterministic,
+                                manager_deterministic=manager_deterministic)  # fmt: skip
+
+    monkeypatch.setattr(ev, "evaluate_success", spy)
+    run = str(umaze_runs / "hsac_0")
+    expected = {"deterministic": (True, None), "stochastic": (False, None), "stochastic-worker": (False, True)}
+    for mode, flags in expected.items():
+        asked.clear()
+        out = tmp_path / f"{mode}.csv"
+        assert main(["evaluate", run, "--episodes", "1", "--mode", mode, "--out", str(out)]) == 0
+        assert asked == [flags]
+        assert _csv(out)[0]["mode"] == mode
+    asked.clear()
+    assert main(["evaluate", run, "--episodes", "1", "--stochastic"]) == 0
+    assert asked == [expected["stochastic"]]
+    # the parser offers exactly the sweeps' action modes
+    (verbs,) = [a for a in build_parser()._actions if isinstance(a.choices, dict) and "evaluate" in a.choices]
+    evaluate_parser = verbs.choices["evaluate"]
+    (mode_action,) = [a for a in evaluate_parser._actions if a.dest == "mode"]
+    assert tuple(mode_action.choices) == ev.ACTION_MODES
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["hsac_0", "--stochastic", "--mode", "stochastic-worker"], "--stochastic is short for --mode stochastic"),
+    (["sac_0", "--mode", "stochastic-worker"], "a flat policy is its own worker: use --mode stochastic"),
+    (["hsac_0", "--manager-ablation", "--mode", "stochastic-worker"], "drop --mode or pick one of those"),
+])  # fmt: skip
+def test_evaluate_mode_refuses_what_it_cannot_run_by_name(umaze_runs, capsys, argv, message):
+    with pytest.raises(SystemExit):
+        main(["evaluate", str(umaze_runs / argv[0]), "--episodes", "1", *argv[1:]])
+    assert message in capsys.readouterr().err
+
+
+def test_action_mode_names_the_flags_action_flags_gives():
+    from sb3_hier.experiments.evaluate import action_mode
+
+    for mode in ACTION_MODES:
+        assert action_mode(*action_flags(mode)) == mode
+    assert action_mode(True, False) == "stochastic-manager"
+    assert (action_mode(True, True), action_mode(False, False)) == ("deterministic", "stochastic")
+    with pytest.raises(ValueError, match="mode='sampled': expected one of deterministic, stochastic, stochastic-worker"):
+        action_flags("sampled")

@@ -109,31 +109,46 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 @_requires("zoo")
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from sb3_hier.experiments.evaluate import RESULT_COLUMNS, evaluate, format_rows, write_rows
+    from sb3_hier.experiments.evaluate import RESULT_COLUMNS, action_flags, evaluate, format_rows, write_rows
 
     _threads(args)
+    mode = _evaluation_mode(args)
     if args.manager_ablation:
-        return _evaluate_manager_ablation(args)
-    rows = evaluate(
-        args.path,
-        env=args.env,
-        algo=args.algo,
-        episodes=10 if args.episodes is None else args.episodes,
-        forces=args.force,
-        noise=args.noise,
-        friction=args.friction,
-        deterministic=not args.stochastic,
-        seed=args.seed,
-        env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
-    )
+        return _evaluate_manager_ablation(args, mode)
+    deterministic, manager_deterministic = action_flags(mode)
+    try:
+        rows = evaluate(
+            args.path,
+            env=args.env,
+            algo=args.algo,
+            episodes=10 if args.episodes is None else args.episodes,
+            forces=args.force,
+            noise=args.noise,
+            friction=args.friction,
+            deterministic=deterministic,
+            seed=args.seed,
+            env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
+            manager_deterministic=manager_deterministic,
+        )
+    except TypeError as err:
+        if manager_deterministic is None:
+            raise
+        raise ConfigError(f"--mode {mode}: {err}; a flat policy is its own worker: use --mode stochastic") from None
     print(format_rows(rows))
     if args.out:
         print(f"written {write_rows(rows, args.out, RESULT_COLUMNS)}")
     return 0
 
 
+def _evaluation_mode(args: argparse.Namespace) -> str:
+    """The action mode of ``evaluate``: ``--mode``, or ``--stochastic`` (short for ``--mode stochastic``)."""
+    if args.stochastic and args.mode not in (None, "stochastic"):
+        raise ConfigError(f"--stochastic is short for --mode stochastic: drop it or --mode {args.mode}")
+    return "stochastic" if args.stochastic else args.mode or "deterministic"
+
+
 # ---- `evaluate --manager-ablation` (sb3_hier.common.ablation) --------------------------------------------------------
-def _evaluate_manager_ablation(args: argparse.Namespace) -> int:
+def _evaluate_manager_ablation(args: argparse.Namespace, mode: str) -> int:
     """``sb3-hier evaluate RUN --manager-ablation``: the table of modes, the verdict, and the CSV with ``--out``."""
     from sb3_hier.common.ablation import format_ablation, hierarchy_verdict
     from sb3_hier.experiments.evaluate import ABLATION_COLUMNS, ablation_out_path, evaluate_manager_ablation, write_rows
@@ -142,12 +157,17 @@ def _evaluate_manager_ablation(args: argparse.Namespace) -> int:
     given = [flag for flag, on in perturbations.items() if on]
     if given:
         raise ConfigError(f"--manager-ablation evaluates the unperturbed env: drop {', '.join(given)}")
+    if mode == "stochastic-worker":
+        raise ConfigError(
+            "--manager-ablation --mode stochastic-worker: the ablation replaces the manager's sub-goals, "
+            "so it runs deterministic or stochastic (both levels sample); drop --mode or pick one of those"
+        )
     rows = evaluate_manager_ablation(
         args.path,
         env=args.env,
         algo=args.algo,
         episodes=50 if args.episodes is None else args.episodes,
-        deterministic=not args.stochastic,
+        deterministic=mode == "deterministic",
         seed=args.seed,
         env_kwargs=_kv(args.env_kwarg, "--env-kwarg"),
     )
@@ -293,7 +313,10 @@ def add_commands(sub: Any) -> None:
     e.add_argument("--force", type=float, nargs="+", default=[0.0], help="force magnitudes in N, e.g. 0 5 10 15")
     e.add_argument("--noise", type=float, default=0.0, help="sensor-noise std on every observation entry")
     e.add_argument("--friction", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"), help="friction scale range")
-    e.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic ones")
+    e.add_argument("--mode", default=None, choices=["deterministic", "stochastic", "stochastic-worker"],
+                   help="deterministic (default), stochastic (both levels sample) or stochastic-worker (hsac: the "
+                   "worker samples under the manager's deterministic sub-goals)")  # fmt: skip
+    e.add_argument("--stochastic", action="store_true", help="short for --mode stochastic")
     e.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
     e.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE")
     e.add_argument("--out", default=None, help="write the rows (.csv or .json); with --manager-ablation a folder "

@@ -23,8 +23,32 @@ with require("zoo", feature=__name__):
 
 #: how a hierarchical model's manager acts during an evaluation: as trained, or holding its first sub-goal
 MANAGERS = ("replan", "frozen")
+#: action modes, the first the default; ``stochastic`` samples at both levels, ``stochastic-worker`` only the worker's
+#: actions under the manager's deterministic sub-goals (a hierarchy's compliance without sampled sub-goals; a flat
+#: policy has no manager, so for it the mode is ``stochastic``)
+ACTION_MODES = ("deterministic", "stochastic", "stochastic-worker")
 RESULT_COLUMNS = ["force", "noise", "friction", "deterministic", "success_rate", "final_success_rate", "mean_return",
-                  "mean_length", "episodes"]  # fmt: skip
+                  "mean_length", "episodes", "mode"]  # fmt: skip
+
+
+def action_flags(mode: str) -> tuple[bool, bool | None]:
+    """``(deterministic, manager_deterministic)`` of an action mode, as
+    :func:`~sb3_hier.common.evaluation.evaluate_success` takes them (None: the manager follows ``deterministic``).
+
+    :raises ValueError: on a mode not in :data:`ACTION_MODES`.
+    """
+    flags = {"deterministic": (True, None), "stochastic": (False, None), "stochastic-worker": (False, True)}
+    if mode not in flags:
+        raise ValueError(f"mode={mode!r}: expected one of {', '.join(ACTION_MODES)}")
+    return flags[mode]
+
+
+def action_mode(deterministic: bool, manager_deterministic: bool | None = None) -> str:
+    """The name of a pair of action flags, the inverse of :func:`action_flags`; a deterministic worker under sampled
+    sub-goals (no action mode of the sweeps) is ``stochastic-manager``, as ``sb3-hier plot-subgoals --mode`` names it."""
+    if manager_deterministic is None or manager_deterministic == deterministic:
+        return ACTION_MODES[0] if deterministic else ACTION_MODES[1]
+    return "stochastic-manager" if deterministic else ACTION_MODES[2]
 
 
 def run_info(path: str | Path) -> dict[str, Any]:
@@ -166,6 +190,7 @@ def evaluate(
                 "mean_return": res["mean_return"],
                 "mean_length": res["mean_length"],
                 "episodes": episodes,
+                "mode": action_mode(deterministic, manager_deterministic),
             }
         )
     return rows
@@ -293,9 +318,12 @@ def evaluate_manager_ablation(
 __all__ = [
     "ABLATION_COLUMNS",
     "ABLATION_FILE",
+    "ACTION_MODES",
     "MANAGERS",
     "RESULT_COLUMNS",
     "ablation_out_path",
+    "action_flags",
+    "action_mode",
     "evaluate",
     "evaluate_manager_ablation",
     "format_rows",

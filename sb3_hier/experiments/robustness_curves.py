@@ -61,16 +61,13 @@ from typing import Any
 from sb3_hier.common.extras import MissingExtraError
 from sb3_hier.envs.wrappers import PUSH_DIRECTIONS
 from sb3_hier.experiments.common import mean_ci
-from sb3_hier.experiments.evaluate import MANAGERS, write_rows
+from sb3_hier.experiments.evaluate import ACTION_MODES, MANAGERS, action_flags, write_rows
 
 #: the scripted expert's ``algo`` (kept out of the sweeps' stopping rule)
 EXPERT = "expert"
 #: the unperturbed column's dimension, and that of a column combining perturbations (not on any curve)
 NONE, COMBINED = "none", "combined"
-#: action modes and manager settings, the first of each the default; ``stochastic`` samples at both levels,
-#: ``stochastic-worker`` only the worker's actions under the manager's deterministic sub-goals (a hierarchy's compliance
-#: without sampled sub-goals; a flat policy has no manager, so for it the mode is ``stochastic``)
-ACTION_MODES = ("deterministic", "stochastic", "stochastic-worker")
+#: manager settings, the first the default (the action modes are :data:`~sb3_hier.experiments.evaluate.ACTION_MODES`)
 MANAGER_SETTINGS = MANAGERS
 
 HALF_RUN_COLUMNS = ["env", "algo", "seed", "run", "mode", "manager", "dimension", "unit", "unperturbed_success",
@@ -110,12 +107,6 @@ def dimension_label(dimension: str) -> str:
         force = "force" if directions == PUSH_DIRECTIONS[0] else f"{directions} force"
         return f"{force} on the {body} (N)" if body in ("hand", "object") else f"{force} on body {body} (N)"
     return {"noise": "sensor-noise std", "friction": "friction reduction, 1 − scale"}.get(dimension, dimension)
-
-
-def action_flags(mode: str) -> tuple[bool, bool | None]:
-    """``(deterministic, manager_deterministic)`` of an action mode, as
-    :func:`~sb3_hier.common.evaluation.evaluate_success` takes them (None: the manager follows ``deterministic``)."""
-    return {"deterministic": (True, None), "stochastic": (False, None), "stochastic-worker": (False, True)}[mode]
 
 
 def setting_label(algo: str, mode: str = ACTION_MODES[0], manager: str = MANAGER_SETTINGS[0]) -> str:
