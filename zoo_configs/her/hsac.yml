@@ -1,8 +1,8 @@
 # HierarchicalSAC with hindsight at both levels on the sparse gymnasium-robotics mazes, beside zoo_configs/her/sac.yml
 # (flat SAC + HerReplayBuffer) at the same budget and networks: zoo_configs/hsac.yml's maze settings with the
 # GoalEnv defaults written out — HER on the manager's env goal (SB3's n_sampled_goal 4, "future"), worker hindsight
-# on its sub-goals (0.5 of each batch) — and HIRO's manager schedule. Measured: benchmarks/reproduce/goalenv_her.sh,
-# docs/benchmarks.md#sparse-pointmazes.
+# on its sub-goals (0.5 of each batch) — HIRO's manager schedule and a manager discount of 0.9 per decision.
+# Measured: benchmarks/reproduce/goalenv_her.sh, docs/benchmarks.md#sparse-pointmazes.
 # `sb3-hier train --algo hsac --config zoo_configs/her/hsac.yml ...`
 default: &default
   n_timesteps: !!float 1e5
@@ -23,7 +23,10 @@ default: &default
     target_entropy: 0.0
     batch_size: 128
     buffer_size: 200000
-    gamma: 0.99
+    gamma: 0.9                        # per manager transition of c = 10 steps: the worker's horizon of ~100 env steps
+                                      # (0.99 ** 10). Medium maze, 3 seeds x 100k: 0.61 at the end, used by the worker
+                                      # on every seed (frozen sub-goals: 0.20-0.28); 0.99 peaked near 0.6 at 30k, fell
+                                      # to 0.36 and was not used (frozen: 0.28-0.38). U-maze level (docs/benchmarks.md)
     tau: 0.005
     her_kwargs:                       # the GoalEnv default ("auto"), written out
       n_sampled_goal: 4

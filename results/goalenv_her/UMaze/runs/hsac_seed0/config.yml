@@ -7,7 +7,7 @@ env_kwargs: {}
 policy: MultiInputPolicy
 config_file: zoo_configs/her/hsac.yml
 overrides:
-  manager_kwargs.gradient_steps: -1
+  manager_kwargs.gamma: 0.9
 hyperparams:
   manager_period: 10
   learning_rate: 0.0003
@@ -21,7 +21,7 @@ hyperparams:
     target_entropy: 0.0
     batch_size: 128
     buffer_size: 50000
-    gamma: 0.99
+    gamma: 0.9
     tau: 0.005
     her_kwargs:
       n_sampled_goal: 4
@@ -37,6 +37,7 @@ hyperparams:
     - 256
     - 256
 demonstrations: null
+worker_from: null
 eval:
   freq: 5000
   episodes: 20
