@@ -24,8 +24,8 @@ from sb3_hier.experiments.plot import plot_robustness
 from sb3_hier.experiments.robustness_curves import (
     ACTION_MODES,
     MANAGER_SETTINGS,
-    action_flags,
     SUMMARY_COLUMNS,
+    action_flags,
     best_success,
     half_success,
     half_success_runs,
