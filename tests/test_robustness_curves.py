@@ -554,3 +554,20 @@ def test_action_mode_names_the_flags_action_flags_gives():
     assert (action_mode(True, True), action_mode(False, False)) == ("deterministic", "stochastic")
     with pytest.raises(ValueError, match="mode='sampled': expected one of deterministic, stochastic, stochastic-worker"):
         action_flags("sampled")
+
+
+def test_manager_ablation_takes_its_action_mode_from_mode_or_stochastic(umaze_runs, monkeypatch):
+    import sb3_hier.experiments.evaluate as ev
+
+    asked = []
+    own = ev.evaluate_manager_ablation
+
+    def spy(*args, deterministic=True, **kwargs):
+        asked.append(deterministic)
+        return own(*args, deterministic=deterministic, **kwargs)
+
+    monkeypatch.setattr(ev, "evaluate_manager_ablation", spy)
+    run = str(umaze_runs / "hsac_0")
+    for flags in (["--mode", "deterministic"], ["--mode", "stochastic"], ["--stochastic"], []):
+        assert main(["evaluate", run, "--manager-ablation", "--episodes", "1", *flags]) == 0
+    assert asked == [True, False, False, True]
